@@ -1,0 +1,108 @@
+"""The 2-DOF torsional model of one axis (paper eq. 1-10) in state space.
+
+One axis is a ball screw (rotation theta, inertia J*, which includes the moving
+mass reflected through the lead, M r^2) driven through a belt (torsional
+stiffness k_t) by a motor (theta_m, J_m*).  Eq. (8),
+
+    M_i Theta'' + C_i Theta' + K_i Theta = F_i,   Theta = [theta, theta_m],
+    M_i = diag(J*, J_m*),  K_i = k_t [[1, -1], [-1, 1]],  F_i = [T_d, T_m],
+
+with the viscous coefficient c of the screw (Fig. 5) in C_i and, added here
+because the paper's C_i has none and a real belt is damped, the belt's own
+damping c_b in the same pattern as K_i.  The state of eq. (10) is
+v = [theta', theta_m', theta, theta_m].
+
+The lower base's acceleration a_b enters as the disturbance torque on the
+screw, T_d = -M r a_b: the moving mass is carried by the screw, and its
+inertial force in the lower base's frame is -M a_b.  The upper base's travel
+relative to the lower base is x = r theta, its absolute acceleration
+a_top = a_b + r theta''.
+"""
+from __future__ import annotations
+
+import math
+
+import control as ct
+import numpy as np
+
+from .parameters import AxisParameters
+
+__all__ = ["matrices", "axis_state_space", "base_excited_plant", "rigid_plant", "belt_modes",
+           "open_loop_transmissibility"]
+
+
+def matrices(p: AxisParameters):
+    """M_i, C_i, K_i of eq. (5) for axis ``p`` (C_i with the belt damping)."""
+    M = np.diag([p.J_star_kgm2, p.J_motor_star_kgm2])
+    cb, k = p.c_belt_Nms_per_rad, p.k_belt_Nm_per_rad
+    C = np.array([[p.c_Nms + cb, -cb], [-cb, cb]])
+    K = np.array([[k, -k], [-k, k]])
+    return M, C, K
+
+
+def axis_state_space(p: AxisParameters) -> ct.StateSpace:
+    """Eq. (10): inputs [T_m, T_d] (N m), states [theta', theta_m', theta, theta_m],
+    outputs [theta (rad), theta_m (rad), theta' (rad/s), theta'' (rad/s^2)]."""
+    M, C, K = matrices(p)
+    Mi = np.linalg.inv(M)
+    A = np.block([[-Mi @ C, -Mi @ K], [np.eye(2), np.zeros((2, 2))]])
+    B = np.array([[0.0, 1.0], [1.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+    B[:2] = Mi @ np.array([[0.0, 1.0], [1.0, 0.0]])
+    Cy = np.vstack([[0, 0, 1, 0], [0, 0, 0, 1], [1, 0, 0, 0], A[0]])
+    D = np.vstack([[0, 0], [0, 0], [0, 0], B[0]])
+    return ct.ss(A, B, Cy, D, inputs=["T_m", "T_d"], outputs=["theta", "theta_m", "omega", "alpha"],
+                 states=["omega", "omega_m", "theta", "theta_m"], name=f"axis_{p.name}")
+
+
+def base_excited_plant(p: AxisParameters) -> ct.StateSpace:
+    """The axis between its lower and upper base: inputs [T_m (N m), a_b (m/s^2)],
+    outputs [a_top (m/s^2), x (m, relative travel), v (m/s, relative), and the same travel and
+    speed read at the motor (its encoder), x_m = r theta_m and v_m].
+
+    Includes the pneumatic balance of z as a spring on the travel, if any."""
+    r = p.r_m_per_rad
+    sys = axis_state_space(p)
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    if p.balance_stiffness_N_per_m:
+        # spring force -k_pn x on the mass -> torque -k_pn r^2 theta on the screw
+        kpn = p.balance_stiffness_N_per_m * r ** 2
+        A = A.copy()
+        A[0, 2] -= kpn / p.J_star_kgm2
+    Bm, Bd = B[:, [0]], B[:, [1]]
+    Bab = -p.moving_mass_kg * r * Bd          # T_d = -M r a_b
+    Bn = np.hstack([Bm, Bab])
+    a_row = np.concatenate([r * A[0], [r * Bn[0, 0], r * Bn[0, 1] + 1.0]])
+    Cn = np.vstack([a_row[:4], [0, 0, r, 0], [r, 0, 0, 0], [0, 0, 0, r], [0, r, 0, 0]])
+    Dn = np.vstack([a_row[4:], [0, 0], [0, 0], [0, 0], [0, 0]])
+    return ct.ss(A, Bn, Cn, Dn, inputs=["T_m", "a_b"], outputs=["a_top", "x", "v", "x_m", "v_m"],
+                 states=["omega", "omega_m", "theta", "theta_m"], name=f"platform_{p.name}")
+
+
+def rigid_plant(p: AxisParameters) -> ct.StateSpace:
+    """The belt taken as rigid: one inertia J* + J_m* on the screw; same inputs and outputs."""
+    r, J = p.r_m_per_rad, p.J_total_kgm2
+    c = p.c_Nms
+    kpn = p.balance_stiffness_N_per_m * r ** 2
+    A = np.array([[-c / J, -kpn / J], [1.0, 0.0]])
+    B = np.array([[1 / J, -p.moving_mass_kg * r / J], [0.0, 0.0]])
+    C = np.vstack([r * A[0], [0, r], [r, 0], [0, r], [r, 0]])
+    D = np.vstack([r * B[0] + np.array([0.0, 1.0]), [0, 0], [0, 0], [0, 0], [0, 0]])
+    return ct.ss(A, B, C, D, inputs=["T_m", "a_b"], outputs=["a_top", "x", "v", "x_m", "v_m"],
+                 states=["omega", "theta"], name=f"rigid_{p.name}")
+
+
+def belt_modes(p: AxisParameters) -> dict[str, float]:
+    """Natural frequencies [Hz]: the free-free belt mode (motor torque-free), its
+    anti-resonance seen at the screw (motor side alone on the belt) and the
+    locked-motor mode (screw side alone on the belt)."""
+    k = p.k_belt_Nm_per_rad
+    Js, Jm = p.J_star_kgm2, p.J_motor_star_kgm2
+    tau = 2 * math.pi
+    return {"free_Hz": math.sqrt(k * (1 / Js + 1 / Jm)) / tau,
+            "antiresonance_Hz": math.sqrt(k / Jm) / tau,
+            "locked_motor_Hz": math.sqrt(k / Js) / tau}
+
+
+def open_loop_transmissibility(p: AxisParameters) -> ct.TransferFunction:
+    """a_top / a_b with the motor torque-free (drive disabled)."""
+    return ct.tf(base_excited_plant(p)[0, 1])
