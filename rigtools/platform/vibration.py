@@ -1,0 +1,258 @@
+"""Vibration control of one platform axis (paper Section V.A and V.C).
+
+The command of eq. (11) is the motor torque T_m = -g R(s) a_top fed back from
+the upper base's absolute acceleration, with the regulator (12)
+
+    R(s) = mu (1 + s/omega_z) / (1 + s/omega_p),   f_p = 2 Hz, f_z = 20 Hz,
+
+the gain g folded into mu [N m per m/s^2].  The measured acceleration passes
+through the accelerometer's signal conditioning H_c(s) (a 0.2 Hz AC coupling
+and a 2nd-order 60 Hz Butterworth low-pass: our choice, the paper measured its
+own but does not print it) and a notch N(s) at the belt resonance.  A position
+loop on the motor encoder keeps the axis off its end stops (Section V.C):
+a PD placed by pole placement on the rigid axis, J_tot/r s^2 + K_d s + K_p with
+roots at omega_n (zeta_n +- sqrt(zeta_n^2 - 1)), f_n = 2 Hz and zeta_n = 1.1 for
+x and y, 1 Hz for z.
+
+Loop functions, all with the position loop closed:
+
+* the acceleration loop gain L(s) = R N H_c P_a with P_a the torque-to-
+  acceleration transfer of the axis (position loop included);
+* the disturbance sensitivity S = 1/(1 + L) (paper Fig. 11, with and without
+  H_c);
+* the transmissibility a_top/a_b of the closed loop (paper Fig. 12).
+
+The regulator gain is not in the paper: :func:`paper_design` chooses it so
+that the design model attenuates the 5 Hz base acceleration of test 1 by 4,
+the paper's result; every other number of Part II is then a prediction.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import control as ct
+import numpy as np
+from scipy.optimize import brentq
+
+from .axis_model import base_excited_plant, rigid_plant
+from .parameters import AxisParameters, SAMPLE_RATE_HZ, axis
+
+__all__ = ["Conditioning", "VibrationDesign", "regulator", "notch", "conditioning", "position_gains",
+           "position_controller", "acceleration_controller", "closed_loop", "transmissibility",
+           "sensitivity", "loop_gain", "isolation_ratio", "paper_design", "improved_design",
+           "discrete_controller", "stability_margins"]
+
+_s = ct.tf("s")
+TAU = 2 * math.pi
+
+
+@dataclass(frozen=True)
+class Conditioning:
+    """The accelerometer's signal conditioning: AC coupling and anti-alias low-pass."""
+
+    highpass_Hz: float = 0.2
+    lowpass_Hz: float = 60.0
+    lowpass_order: int = 2
+
+    def tf(self) -> ct.TransferFunction:
+        return conditioning(self)
+
+
+@dataclass(frozen=True)
+class VibrationDesign:
+    """Everything that defines the controller of one axis."""
+
+    axis: AxisParameters
+    mu_Nm_per_m_s2: float
+    pole_Hz: float = 2.0
+    zero_Hz: float = 20.0
+    notch_Hz: float | None = None          # None: no notch
+    notch_depth: float = 0.05              # zeta of the notch's zeros
+    notch_width: float = 0.5               # zeta of its poles
+    position_Hz: float = 2.0
+    position_damping: float = 1.1
+    derivative_filter_Hz: float = 100.0
+    conditioning: Conditioning = field(default_factory=Conditioning)
+    sample_rate_Hz: float = SAMPLE_RATE_HZ
+    # improved designs: an integrator on the acceleration error below this (Hz), and base feedforward
+    integral_Hz: float = 0.0
+    feedforward: float = 0.0               # share of the base-acceleration feedforward (0..1)
+    viscous_compensation: float = 1.0      # share of the viscous torque c v_m / r fed forward (Sec. V.B)
+    compensation_filter_Hz: float = 5.0    # low-pass on the encoder speed the compensation uses
+    name: str = "paper"
+
+    def with_(self, **changes) -> "VibrationDesign":
+        return replace(self, **changes)
+
+
+def regulator(d: VibrationDesign) -> ct.TransferFunction:
+    """R(s) of eq. (12), times an optional integral term (1 + omega_i/s)."""
+    wz, wp = TAU * d.zero_Hz, TAU * d.pole_Hz
+    R = d.mu_Nm_per_m_s2 * (1 + _s / wz) / (1 + _s / wp)
+    if d.integral_Hz:
+        R = R * (_s + TAU * d.integral_Hz) / _s
+    return R
+
+
+def notch(f_Hz: float, depth: float = 0.05, width: float = 0.5) -> ct.TransferFunction:
+    """N(s) = (s^2 + 2 depth w s + w^2) / (s^2 + 2 width w s + w^2): depth/width at f."""
+    w = TAU * f_Hz
+    return (_s ** 2 + 2 * depth * w * _s + w ** 2) / (_s ** 2 + 2 * width * w * _s + w ** 2)
+
+
+def conditioning(c: Conditioning) -> ct.TransferFunction:
+    """H_c(s): first-order high-pass times a Butterworth low-pass."""
+    wh, wl = TAU * c.highpass_Hz, TAU * c.lowpass_Hz
+    H = ct.tf([1.0], [1.0])
+    if c.highpass_Hz:
+        H = H * (_s / wh) / (1 + _s / wh)
+    if c.lowpass_Hz:
+        import scipy.signal as sig
+        b, a = sig.butter(c.lowpass_order, wl, analog=True)
+        H = H * ct.tf(b, a)
+    return H
+
+
+def position_gains(d: VibrationDesign) -> tuple[float, float]:
+    """(K_p [N m/m], K_d [N m s/m]) placing the rigid axis's poles at f_n, zeta_n."""
+    p = d.axis
+    m = p.J_total_kgm2 / p.r_m_per_rad          # torque per m/s^2 of travel
+    w = TAU * d.position_Hz
+    kp = m * w ** 2 - p.balance_stiffness_N_per_m * p.r_m_per_rad
+    return kp, m * 2 * d.position_damping * w
+
+
+def position_controller(d: VibrationDesign) -> ct.TransferFunction:
+    """T_pos = -(K_p + K_d s/(1 + s/w_f)) x_m, on the motor encoder."""
+    kp, kd = position_gains(d)
+    wf = TAU * d.derivative_filter_Hz
+    return kp + kd * _s / (1 + _s / wf)
+
+
+def acceleration_controller(d: VibrationDesign, with_conditioning: bool = True) -> ct.TransferFunction:
+    """C_a(s) = R N H_c from the true top acceleration to the torque (sign: T = -C_a a)."""
+    C = regulator(d)
+    if d.notch_Hz:
+        C = C * notch(d.notch_Hz, d.notch_depth, d.notch_width)
+    if with_conditioning:
+        C = C * conditioning(d.conditioning)
+    return C
+
+
+def _named(sys, inputs, outputs, name):
+    sys = ct.ss(sys)
+    return ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=inputs, outputs=outputs, name=name)
+
+
+def closed_loop(d: VibrationDesign, rigid: bool = False, with_conditioning: bool = True,
+                delay_s: float = 0.0, acceleration_loop: bool = True) -> ct.StateSpace:
+    """The axis with both loops closed: inputs [a_b, x_ref, T_ext], outputs [a_top, x, x_m, T_m].
+
+    ``delay_s`` adds a Pade(3) delay to the acceleration path (computation and
+    sampling, about 1.5 samples at 1 kHz for a ZOH with one sample of latency)."""
+    P = rigid_plant(d.axis) if rigid else base_excited_plant(d.axis)
+    P = _named(P, ["T_m", "a_b"], ["a_top", "x", "v", "x_m", "v_m"], "plant")
+    Ca = acceleration_controller(d, with_conditioning) if acceleration_loop else ct.tf([0.0], [1.0])
+    if delay_s:
+        num, den = ct.pade(delay_s, 3)
+        Ca = Ca * ct.tf(num, den)
+    Ca = _named(-Ca, ["a_top"], ["u_a"], "Ca")
+    Cp = _named(position_controller(d), ["e_x"], ["u_p"], "Cp")
+    err = ct.summing_junction(["x_ref", "-x_m"], "e_x", name="err")
+    ff_terms = ["u_a", "u_p", "T_ext"]
+    sysl = [P, Ca, Cp, err]
+    if d.viscous_compensation:
+        # the linear part of the friction compensation: + c v_m / r on the encoder speed
+        p = d.axis
+        wv = TAU * d.compensation_filter_Hz
+        Cv = _named(ct.tf([d.viscous_compensation * p.c_Nms / p.r_m_per_rad * wv], [1.0, wv]),
+                    ["v_m"], ["u_v"], "Cv")
+        sysl.append(Cv)
+        ff_terms.append("u_v")
+    if d.feedforward:
+        # T_ff = -k (J_rot / r) a_b: cancels the rotor inertia the lower base drags
+        p = d.axis
+        jrot = p.J_total_kgm2 - p.moving_mass_kg * p.r_m_per_rad ** 2
+        Cf = _named(ct.tf([-d.feedforward * jrot / p.r_m_per_rad], [1.0]), ["a_b"], ["u_f"], "Cf")
+        sysl.append(Cf)
+        ff_terms.append("u_f")
+    sm = ct.summing_junction(ff_terms, "T_m", name="sum")
+    sysl.append(sm)
+    return ct.interconnect(sysl, inputs=["a_b", "x_ref", "T_ext"], outputs=["a_top", "x", "x_m", "T_m"],
+                           check_unused=False)
+
+
+def transmissibility(d: VibrationDesign, f_Hz, **kw) -> np.ndarray:
+    """|a_top / a_b| of the closed loop at frequencies ``f_Hz``."""
+    cl = closed_loop(d, **kw)
+    return np.abs(np.array([ct.evalfr(cl, 1j * TAU * f)[0, 0] for f in np.atleast_1d(f_Hz)]))
+
+
+def loop_gain(d: VibrationDesign, with_conditioning: bool = True, rigid: bool = False) -> ct.TransferFunction:
+    """L(s) = C_a P_a, P_a the torque-to-acceleration transfer with the position loop closed."""
+    cl = closed_loop(d, rigid=rigid, acceleration_loop=False)
+    Pa = ct.tf(cl[0, 2])             # T_ext -> a_top, position loop closed
+    return ct.minreal(acceleration_controller(d, with_conditioning) * Pa, verbose=False)
+
+
+def sensitivity(d: VibrationDesign, f_Hz, with_conditioning: bool = True, rigid: bool = False) -> np.ndarray:
+    """|S(j w)| = |1/(1 + L)| of the acceleration loop (paper Fig. 11)."""
+    L = loop_gain(d, with_conditioning, rigid)
+    return np.abs(1.0 / (1.0 + np.array([L(1j * TAU * f) for f in np.atleast_1d(f_Hz)])))
+
+
+def isolation_ratio(d: VibrationDesign, f_Hz, **kw) -> np.ndarray:
+    """Base over top acceleration amplitude, the figure of merit of the paper's tests."""
+    return 1.0 / transmissibility(d, f_Hz, **kw)
+
+
+def stability_margins(d: VibrationDesign, delay_s: float = 0.0) -> dict[str, float]:
+    """Closed-loop stability, the gain margin of the acceleration loop and the peak of |S|
+    (its inverse is the smallest distance of L to -1, the modulus margin)."""
+    L = loop_gain(d)
+    if delay_s:
+        num, den = ct.pade(delay_s, 3)
+        L = L * ct.tf(num, den)
+    gm = ct.stability_margins(L)[0]
+    f = np.logspace(-2, 3, 3000)
+    s_peak = float(np.max(np.abs(1.0 / (1.0 + L(1j * TAU * f)))))
+    stable = bool(np.all(closed_loop(d, delay_s=delay_s).poles().real < 0))
+    return {"stable": stable,
+            "gain_margin_dB": float(20 * math.log10(gm)) if np.isfinite(gm) and gm > 0 else math.inf,
+            "sensitivity_peak_dB": 20 * math.log10(s_peak)}
+
+
+def paper_design(name: str = "y", attenuation_5Hz: float = 4.0, notch_on: bool = True) -> VibrationDesign:
+    """The paper's design for axis ``name``: pole 2 Hz, zero 20 Hz, notch at the belt
+    frequency, position loop 2 Hz / 1.1 (1 Hz for z); the gain mu giving
+    ``attenuation_5Hz`` at 5 Hz on the y axis (test 1), used for all three axes."""
+    p = axis(name)
+    pos = 1.0 if name == "z" else 2.0
+    base_y = VibrationDesign(axis("y"), 0.1, notch_Hz=axis("y").belt_frequency_Hz)
+    mu = brentq(lambda m: isolation_ratio(base_y.with_(mu_Nm_per_m_s2=m), 5.0)[0] - attenuation_5Hz,
+                1e-3, 5.0, xtol=1e-6)
+    mu = round(mu, 3)
+    return VibrationDesign(p, mu, notch_Hz=p.belt_frequency_Hz if notch_on else None, position_Hz=pos,
+                           name="paper")
+
+
+def improved_design(name: str = "y") -> VibrationDesign:
+    """A better design within the same actuator: base-acceleration feedforward, an
+    integral on the acceleration error, the position loop moved down to 0.2 Hz and
+    a wider conditioning band."""
+    p = axis(name)
+    return VibrationDesign(p, 0.33, pole_Hz=2.0, zero_Hz=20.0, notch_Hz=p.belt_frequency_Hz,
+                           position_Hz=0.2, position_damping=1.0, feedforward=0.9,
+                           compensation_filter_Hz=10.0, conditioning=Conditioning(0.05, 120.0),
+                           name="improved")
+
+
+def discrete_controller(d: VibrationDesign) -> ct.StateSpace:
+    """C_a without the conditioning (that is analogue, before the converter), by Tustin at
+    the sample rate with the notch pre-warped: the filter the controller runs."""
+    dt = 1.0 / d.sample_rate_Hz
+    C = acceleration_controller(d, with_conditioning=False)
+    if d.notch_Hz:
+        return ct.c2d(ct.ss(C), dt, method="tustin", prewarp_frequency=TAU * d.notch_Hz)
+    return ct.c2d(ct.ss(C), dt, method="tustin")
