@@ -25,10 +25,13 @@ Choices (Part II, Chapter "The platform and its axis model"):
   x (45 Hz for y, 52 Hz for z: the axes differ in belt length), above the
   regulator's 20 Hz zero and inside the band where the loop still has gain, so
   that the notch the paper adds is needed.  The belt's modal damping is 2 %.
-* **Friction** (motor side, at the screw): Coulomb 0.12 N m, static 0.20 N m,
-  Stribeck velocity 4 rad/s, viscous 1.5e-3 N m s/rad in the positive
-  direction; 0.09 N m, 0.15 N m and 1.2e-3 N m s/rad in the negative one -- the
-  asymmetry of the paper's Fig. 6.
+* **Friction** (at the screw): Coulomb 0.060 N m, static 0.100 N m (19 N and
+  31 N at the upper base), Stribeck velocity 4 rad/s (13 mm/s), viscous
+  1.5e-3 N m s/rad in the positive direction; 0.045 N m, 0.075 N m and
+  1.2e-3 N m s/rad in the negative one -- the asymmetry of the paper's Fig. 6.
+  The levels are those of a preloaded 16 mm ball screw on two guides; they are
+  of the order of the inertial force of the tests (7.5 kg at 4 m/s^2 = 30 N),
+  which is why the paper needs its friction compensation.
 * **Signal conditioning** of the accelerometers: a 0.2 Hz first-order high-pass
   (AC coupling) and a 2nd-order 60 Hz Butterworth anti-alias low-pass.
 * **Controller**: pole 2 Hz, zero 20 Hz (the paper's), notch at the belt
@@ -55,11 +58,11 @@ class Friction:
     parameters for v > 0 and the negative ones for v < 0.
     """
 
-    Tc_pos_Nm: float = 0.12
-    Ts_pos_Nm: float = 0.20
+    Tc_pos_Nm: float = 0.060
+    Ts_pos_Nm: float = 0.100
     c_pos_Nms: float = 1.5e-3
-    Tc_neg_Nm: float = 0.09
-    Ts_neg_Nm: float = 0.15
+    Tc_neg_Nm: float = 0.045
+    Ts_neg_Nm: float = 0.075
     c_neg_Nms: float = 1.2e-3
     vs_rad_per_s: float = 4.0
 

@@ -80,6 +80,10 @@ class VibrationDesign:
     feedforward: float = 0.0               # share of the base-acceleration feedforward (0..1)
     viscous_compensation: float = 1.0      # share of the viscous torque c v_m / r fed forward (Sec. V.B)
     compensation_filter_Hz: float = 5.0    # low-pass on the encoder speed the compensation uses
+    # above compensation_filter_Hz take the speed the isolation predicts, minus the lower base's
+    # (its accelerometer integrated): a complementary blend with no lag and no loop through the belt
+    predicted_speed: bool = False
+    position_integral_Hz: float = 0.0      # integral action of the position loop (drift)
     name: str = "paper"
 
     def with_(self, **changes) -> "VibrationDesign":
@@ -127,16 +131,24 @@ def position_controller(d: VibrationDesign) -> ct.TransferFunction:
     """T_pos = -(K_p + K_d s/(1 + s/w_f)) x_m, on the motor encoder."""
     kp, kd = position_gains(d)
     wf = TAU * d.derivative_filter_Hz
-    return kp + kd * _s / (1 + _s / wf)
+    C = kp + kd * _s / (1 + _s / wf)
+    if d.position_integral_Hz:
+        C = C + kp * TAU * d.position_integral_Hz / _s
+    return C
 
 
-def acceleration_controller(d: VibrationDesign, with_conditioning: bool = True) -> ct.TransferFunction:
-    """C_a(s) = R N H_c from the true top acceleration to the torque (sign: T = -C_a a)."""
-    C = regulator(d)
+def acceleration_controller(d: VibrationDesign, with_conditioning: bool = True) -> ct.StateSpace:
+    """C_a(s) = R N H_c from the true top acceleration to the torque (sign: T = -C_a a),
+    as a series of small state-space blocks (a product of transfer functions of this
+    order loses digits when converted to state space)."""
+    blocks = [ct.ss(regulator(d))]
     if d.notch_Hz:
-        C = C * notch(d.notch_Hz, d.notch_depth, d.notch_width)
+        blocks.append(ct.ss(notch(d.notch_Hz, d.notch_depth, d.notch_width)))
     if with_conditioning:
-        C = C * conditioning(d.conditioning)
+        blocks.append(ct.ss(conditioning(d.conditioning)))
+    C = blocks[0]
+    for b in blocks[1:]:
+        C = ct.series(C, b)
     return C
 
 
@@ -156,7 +168,7 @@ def closed_loop(d: VibrationDesign, rigid: bool = False, with_conditioning: bool
     Ca = acceleration_controller(d, with_conditioning) if acceleration_loop else ct.tf([0.0], [1.0])
     if delay_s:
         num, den = ct.pade(delay_s, 3)
-        Ca = Ca * ct.tf(num, den)
+        Ca = ct.series(ct.ss(Ca), ct.ss(ct.tf(num, den)))
     Ca = _named(-Ca, ["a_top"], ["u_a"], "Ca")
     Cp = _named(position_controller(d), ["e_x"], ["u_p"], "Cp")
     err = ct.summing_junction(["x_ref", "-x_m"], "e_x", name="err")
@@ -166,10 +178,15 @@ def closed_loop(d: VibrationDesign, rigid: bool = False, with_conditioning: bool
         # the linear part of the friction compensation: + c v_m / r on the encoder speed
         p = d.axis
         wv = TAU * d.compensation_filter_Hz
-        Cv = _named(ct.tf([d.viscous_compensation * p.c_Nms / p.r_m_per_rad * wv], [1.0, wv]),
-                    ["v_m"], ["u_v"], "Cv")
+        k = d.viscous_compensation * p.c_Nms / p.r_m_per_rad
+        Cv = _named(ct.tf([k * wv], [1.0, wv]), ["v_m"], ["u_v"], "Cv")
         sysl.append(Cv)
         ff_terms.append("u_v")
+        if d.predicted_speed:
+            # - k HP(v_b), v_b = a_b / s through the same corner: -k a_b / (s + wv)
+            Cb = _named(ct.tf([-k], [1.0, wv]), ["a_b"], ["u_vb"], "Cvb")
+            sysl.append(Cb)
+            ff_terms.append("u_vb")
     if d.feedforward:
         # T_ff = -k (J_rot / r) a_b: cancels the rotor inertia the lower base drags
         p = d.axis
@@ -186,20 +203,27 @@ def closed_loop(d: VibrationDesign, rigid: bool = False, with_conditioning: bool
 def transmissibility(d: VibrationDesign, f_Hz, **kw) -> np.ndarray:
     """|a_top / a_b| of the closed loop at frequencies ``f_Hz``."""
     cl = closed_loop(d, **kw)
-    return np.abs(np.array([ct.evalfr(cl, 1j * TAU * f)[0, 0] for f in np.atleast_1d(f_Hz)]))
+    return np.abs(_freqresp(cl[0, 0], f_Hz))
+
+
+def _freqresp(sys, f_Hz) -> np.ndarray:
+    """Complex frequency response of a SISO system at ``f_Hz`` (by a linear solve)."""
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    I = np.eye(A.shape[0])
+    return np.array([(C @ np.linalg.solve(1j * TAU * f * I - A, B) + D)[0, 0] for f in np.atleast_1d(f_Hz)])
 
 
 def loop_gain(d: VibrationDesign, with_conditioning: bool = True, rigid: bool = False) -> ct.TransferFunction:
     """L(s) = C_a P_a, P_a the torque-to-acceleration transfer with the position loop closed."""
     cl = closed_loop(d, rigid=rigid, acceleration_loop=False)
-    Pa = ct.tf(cl[0, 2])             # T_ext -> a_top, position loop closed
-    return ct.minreal(acceleration_controller(d, with_conditioning) * Pa, verbose=False)
+    Pa = cl[0, 2]                    # T_ext -> a_top, position loop closed
+    return ct.series(Pa, acceleration_controller(d, with_conditioning))
 
 
 def sensitivity(d: VibrationDesign, f_Hz, with_conditioning: bool = True, rigid: bool = False) -> np.ndarray:
     """|S(j w)| = |1/(1 + L)| of the acceleration loop (paper Fig. 11)."""
     L = loop_gain(d, with_conditioning, rigid)
-    return np.abs(1.0 / (1.0 + np.array([L(1j * TAU * f) for f in np.atleast_1d(f_Hz)])))
+    return np.abs(1.0 / (1.0 + _freqresp(L, f_Hz)))
 
 
 def isolation_ratio(d: VibrationDesign, f_Hz, **kw) -> np.ndarray:
@@ -213,10 +237,10 @@ def stability_margins(d: VibrationDesign, delay_s: float = 0.0) -> dict[str, flo
     L = loop_gain(d)
     if delay_s:
         num, den = ct.pade(delay_s, 3)
-        L = L * ct.tf(num, den)
+        L = ct.series(L, ct.ss(ct.tf(num, den)))
     gm = ct.stability_margins(L)[0]
     f = np.logspace(-2, 3, 3000)
-    s_peak = float(np.max(np.abs(1.0 / (1.0 + L(1j * TAU * f)))))
+    s_peak = float(np.max(np.abs(1.0 / (1.0 + _freqresp(L, f)))))
     stable = bool(np.all(closed_loop(d, delay_s=delay_s).poles().real < 0))
     return {"stable": stable,
             "gain_margin_dB": float(20 * math.log10(gm)) if np.isfinite(gm) and gm > 0 else math.inf,
@@ -238,13 +262,24 @@ def paper_design(name: str = "y", attenuation_5Hz: float = 4.0, notch_on: bool =
 
 
 def improved_design(name: str = "y") -> VibrationDesign:
-    """A better design within the same actuator: base-acceleration feedforward, an
-    integral on the acceleration error, the position loop moved down to 0.2 Hz and
-    a wider conditioning band."""
+    """A better design within the same actuator and sensors (Chapter 14):
+
+    * the lower base's acceleration fed forward through the rotor inertia it drags,
+      -(J_rot / r) a_b -- the lower-base accelerometer is the one the tests already use;
+    * the friction compensated at the speed the isolation predicts (minus the lower
+      base's, above 5 Hz) instead of a lagging encoder speed;
+    * the position loop moved down to 0.5 Hz (damping 1.0): at 2 Hz with damping 1.1
+      its derivative term ties the upper base to the lower one in the very band to
+      be isolated;
+    * a regulator with more gain in the band (mu 0.5, pole 1.7 Hz, zero 27 Hz), a wider
+      notch (width 1.0) and a wider conditioning band (0.05-120 Hz).
+
+    Found by a search that kept the loop stable with 1.5 ms of latency, a gain margin
+    of at least 6 dB and the peak of the sensitivity near 12 dB."""
     p = axis(name)
-    return VibrationDesign(p, 0.33, pole_Hz=2.0, zero_Hz=20.0, notch_Hz=p.belt_frequency_Hz,
-                           position_Hz=0.2, position_damping=1.0, feedforward=0.9,
-                           compensation_filter_Hz=10.0, conditioning=Conditioning(0.05, 120.0),
+    return VibrationDesign(p, 0.5, pole_Hz=1.7, zero_Hz=27.0, notch_Hz=p.belt_frequency_Hz, notch_width=1.0,
+                           position_Hz=0.5, position_damping=1.0, feedforward=1.0, predicted_speed=True,
+                           compensation_filter_Hz=5.0, conditioning=Conditioning(0.05, 120.0),
                            name="improved")
 
 
@@ -254,5 +289,5 @@ def discrete_controller(d: VibrationDesign) -> ct.StateSpace:
     dt = 1.0 / d.sample_rate_Hz
     C = acceleration_controller(d, with_conditioning=False)
     if d.notch_Hz:
-        return ct.c2d(ct.ss(C), dt, method="tustin", prewarp_frequency=TAU * d.notch_Hz)
-    return ct.c2d(ct.ss(C), dt, method="tustin")
+        return ct.c2d(C, dt, method="tustin", prewarp_frequency=TAU * d.notch_Hz)
+    return ct.c2d(C, dt, method="tustin")
