@@ -130,7 +130,7 @@ def plot_axis_bode(p="x", axes=None, f_range=(0.5, 300.0), title: str | None = "
         ax.axvline(modes["free_Hz"], **_GUIDE)
     for ax in (ax_xm, ax_xp):
         ax.axvline(modes["locked_motor_Hz"], **_GUIDE)
-    texts.append(ax_am.annotate(f"belt mode {modes['free_Hz']:.0f} Hz", xy=(modes["free_Hz"], 1.0),
+    texts.append(ax_am.annotate(f"belt mode {modes['free_Hz']:.1f} Hz", xy=(modes["free_Hz"], 1.0),
                                 xycoords=("data", "axes fraction"), xytext=(-4, -4),
                                 textcoords="offset points", ha="right", va="top", fontsize=9, color="0.3"))
     texts.append(ax_xm.annotate(f"anti-resonance of x_m\n{modes['locked_motor_Hz']:.1f} Hz",
