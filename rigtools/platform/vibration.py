@@ -40,7 +40,7 @@ from .parameters import AxisParameters, SAMPLE_RATE_HZ, axis
 
 __all__ = ["Conditioning", "VibrationDesign", "regulator", "notch", "conditioning", "position_gains",
            "position_controller", "acceleration_controller", "closed_loop", "transmissibility",
-           "sensitivity", "loop_gain", "isolation_ratio", "paper_design", "improved_design",
+           "sensitivity", "loop_gain", "isolation_ratio", "paper_design", "PAPER_MU", "mu_for_isolation", "improved_design",
            "discrete_controller", "stability_margins"]
 
 _s = ct.tf("s")
@@ -79,7 +79,7 @@ class VibrationDesign:
     integral_Hz: float = 0.0
     feedforward: float = 0.0               # share of the base-acceleration feedforward (0..1)
     viscous_compensation: float = 1.0      # share of the viscous torque c v_m / r fed forward (Sec. V.B)
-    compensation_filter_Hz: float = 5.0    # low-pass on the encoder speed the compensation uses
+    compensation_filter_Hz: float = 10.0   # low-pass on the encoder speed the compensation uses
     # above compensation_filter_Hz take the speed the isolation predicts, minus the lower base's
     # (its accelerometer integrated): a complementary blend with no lag and no loop through the belt
     predicted_speed: bool = False
@@ -247,18 +247,31 @@ def stability_margins(d: VibrationDesign, delay_s: float = 0.0) -> dict[str, flo
             "sensitivity_peak_dB": 20 * math.log10(s_peak)}
 
 
-def paper_design(name: str = "y", attenuation_5Hz: float = 4.0, notch_on: bool = True) -> VibrationDesign:
-    """The paper's design for axis ``name``: pole 2 Hz, zero 20 Hz, notch at the belt
-    frequency, position loop 2 Hz / 1.1 (1 Hz for z); the gain mu giving
-    ``attenuation_5Hz`` at 5 Hz on the y axis (test 1), used for all three axes."""
+#: The regulator gain [N m per m/s^2].  The paper does not give it; it is the value at which the
+#: virtual platform, running the paper's whole controller (friction compensation included),
+#: attenuates a 5 Hz, 4 m/s^2 base acceleration on x by 4 -- the paper's result for test 3 --
+#: found by a root search on that simulation (scripts in Chapter 12; checked by the tests).
+#: The linear design model alone would ask for less (:func:`mu_for_isolation`), because it
+#: knows no friction.
+PAPER_MU = 0.28
+
+
+def mu_for_isolation(name: str = "x", isolation: float = 4.0, f_Hz: float = 5.0) -> float:
+    """The regulator gain at which the *linear design model* of axis ``name`` isolates by
+    ``isolation`` at ``f_Hz`` (pole 2 Hz, zero 20 Hz, notch, position loop as the paper's)."""
+    d0 = paper_design(name)
+    return float(brentq(lambda m: isolation_ratio(d0.with_(mu_Nm_per_m_s2=m), f_Hz)[0] - isolation,
+                        1e-3, 5.0, xtol=1e-6))
+
+
+def paper_design(name: str = "y", notch_on: bool = True, mu: float = PAPER_MU) -> VibrationDesign:
+    """The paper's design for axis ``name``: pole 2 Hz, zero 20 Hz (Sec. V.A), notch at the belt
+    frequency, position loop by pole placement at 2 Hz with damping 1.1 (1 Hz for z, Sec. V.C),
+    friction compensation on the encoder speed filtered at 10 Hz, the gain ``mu``."""
     p = axis(name)
     pos = 1.0 if name == "z" else 2.0
-    base_y = VibrationDesign(axis("y"), 0.1, notch_Hz=axis("y").belt_frequency_Hz)
-    mu = brentq(lambda m: isolation_ratio(base_y.with_(mu_Nm_per_m_s2=m), 5.0)[0] - attenuation_5Hz,
-                1e-3, 5.0, xtol=1e-6)
-    mu = round(mu, 3)
     return VibrationDesign(p, mu, notch_Hz=p.belt_frequency_Hz if notch_on else None, position_Hz=pos,
-                           name="paper")
+                           compensation_filter_Hz=10.0, name="paper")
 
 
 def improved_design(name: str = "y") -> VibrationDesign:

@@ -176,14 +176,17 @@ def sweep_base(f0: float, f1: float, duration_s: float, amplitude: float, ramp_s
 
 
 def circle_reference(radius_m: float, period_s: float, axis: str, ramp_s: float = 2.0):
-    """Set-point of one axis for a circle of ``radius_m`` in the xz plane, started from the
-    centre line: x = R (1 - cos), z = R sin, with a smooth start (returns x_ref(t))."""
+    """Set-point of one axis for a circle of ``radius_m`` in the xz plane about the centre of
+    the strokes, x = R cos(phi), z = R sin(phi), reached by a spiral: the radius and the
+    angular speed rise smoothly over ``ramp_s`` (returns x_ref(t))."""
+    w = TAU / period_s
+
     def ref(t):
         t = np.asarray(t, dtype=float)
-        # phase with a smoothly rising speed over ramp_s
-        w = TAU / period_s
-        ph = np.where(t < ramp_s, w * t ** 2 / (2 * ramp_s), w * (t - ramp_s / 2))
-        return radius_m * (1 - np.cos(ph)) if axis == "x" else radius_m * np.sin(ph)
+        tt = np.clip(t, 0, None)
+        ph = np.where(tt < ramp_s, w * tt ** 2 / (2 * ramp_s), w * (tt - ramp_s / 2))
+        rad = radius_m * _window(tt, ramp_s)
+        return rad * (np.cos(ph) if axis == "x" else np.sin(ph))
     return ref
 
 
@@ -263,6 +266,18 @@ class VirtualPlatformAxis:
         ab_sub = np.asarray(base(t_sub), dtype=float) if base is not None else np.zeros(n * N_SUB)
         t = np.arange(n) * dt
         xr = np.asarray(x_ref(t), dtype=float) if x_ref is not None else np.zeros(n)
+        # the set-point's acceleration: fed forward as a torque through the axis's inertia, and
+        # taken out of the acceleration loop's input as the top accelerometer would see it
+        # (through the same conditioning), so that the loop does not fight the commanded motion
+        if x_ref is not None:
+            dl = 1e-3
+            ar = (np.asarray(x_ref(t + dl)) - 2 * xr + np.asarray(x_ref(t - dl))) / dl ** 2
+            cond_d = ct.c2d(ct.ss(cond), dt, method="tustin")
+            ar_seen = np.asarray(ct.forced_response(cond_d, T=t, U=ar).outputs).ravel()
+        else:
+            ar = ar_seen = np.zeros(n)
+        m_eff = p.J_total_kgm2 / r
+        k_bal = p.balance_stiffness_N_per_m * r      # the set-point's share of the balance spring
 
         out = {k: np.zeros(n) for k in ("base_true", "top_true", "base", "top", "x", "xe", "tq", "cmd", "fr")}
         x = np.zeros(nx)
@@ -288,8 +303,9 @@ class VirtualPlatformAxis:
             if d is not None:
                 u_a = 0.0
                 if acceleration_loop:
-                    u_a = -(Cc @ xc + Dc * top_m)
-                    xc = Ac @ xc + Bc * top_m
+                    a_err = top_m - ar_seen[k]
+                    u_a = -(Cc @ xc + Dc * a_err)
+                    xc = Ac @ xc + Bc * a_err
                 e = xr[k] - xe
                 de = (e - e_prev) / dt if k else 0.0
                 de_f = a_d * de_f + (1 - a_d) * de
@@ -307,7 +323,7 @@ class VirtualPlatformAxis:
                     u_c = float(self.compensation(w_f))
                 else:
                     u_c = d.viscous_compensation * c_lin * w_f
-                cmd = u_a + kp * e + e_int + kd * de_f + u_c - k_ff * base_m
+                cmd = u_a + kp * e + e_int + kd * de_f + u_c - k_ff * base_m + m_eff * ar[k] + k_bal * xr[k]
             tq = min(max(cmd, -limit), limit)
             tq = np.round(tq / dac) * dac
             tq_queue[k * N_SUB + lat:k * N_SUB + lat + N_SUB] = tq   # held for one sample
