@@ -109,7 +109,7 @@ def plot_axis_bode(p="x", axes=None, f_range=(0.5, 300.0), title: str | None = "
     f = np.geomspace(f_range[0], f_range[1], 1200)
     two, rigid = base_excited_plant(p), rigid_plant(p)
     curves = [
-        (ax_am, ax_ap, frequency_response(two, "a_top", "T_m", f), "two-inertia (10)",
+        (ax_am, ax_ap, frequency_response(two, "a_top", "T_m", f), "two-inertia axis",
          dict(color=COLORS["nominal"], ls=LINESTYLES["nominal"])),
         (ax_am, ax_ap, frequency_response(rigid, "a_top", "T_m", f), "rigid axis",
          dict(color=COLORS["approximate"], ls=LINESTYLES["approximate"])),
@@ -172,7 +172,7 @@ def plot_open_loop_transmissibility(p="x", ax=None, f_range=(0.1, 300.0),
     fig = ax.figure
     f = np.geomspace(f_range[0], f_range[1], 1200)
     lines = ax.plot(f, _db(frequency_response(base_excited_plant(p), "a_top", "a_b", f)),
-                    color=COLORS["nominal"], label="two-inertia (10)")
+                    color=COLORS["nominal"], label="two-inertia axis")
     lines += ax.plot(f, _db(frequency_response(rigid_plant(p), "a_top", "a_b", f)),
                      color=COLORS["approximate"], ls=LINESTYLES["approximate"], label="rigid axis")
     lim = transmissibility_limits(p)
@@ -236,14 +236,14 @@ def plot_mode_shapes(p="x", ax=None, locked_motor: bool = True) -> PlotHandle:
     ax.set_xlim(-0.15, 1.15)
     ax.set_ylim(-0.45, 1.2)
     ax.set_ylabel("modal travel r θ [-]")
-    ax.set_title(f"axis {p.name}: modes of eq. (8) along the belt")
+    ax.set_title(f"axis {p.name}: modes along the drive train")
     ax.legend(loc="lower right")
     return PlotHandle(fig, (ax,), tuple(lines), tuple(texts))
 
 
 def plot_pneumatic_balance(balance: PneumaticBalance, axes=None) -> PlotHandle:
     """Residual force (gas force less weight) and gauge pressure over the stroke: adiabatic
-    (the balance's own exponent), isothermal, and the linear spring -k x of (P3).
+    (the balance's own exponent), isothermal, and the linear spring -k x of (B3).
 
     Returns
     -------

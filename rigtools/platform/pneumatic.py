@@ -11,18 +11,18 @@ on the gas below their pistons; the gas fills the cylinders, the lines and the
 tank, total volume ``V`` at mid-stroke (``x = 0``, travel ``x`` upward).  The
 other side of each piston is open to the atmosphere ``p_a``.  Then
 
-    (p - p_a) A = M g                                         (P1, balance)
+    (p - p_a) A = M g                                         (B1, balance)
 
 fixes the absolute pressure ``p`` at mid-stroke.  A polytropic change of the
 gas, ``p V^n = const``, with ``V(x) = V + A x``, gives the pressure and the
 force over the stroke,
 
-    p(x) = p (V / (V + A x))^n,   F(x) = (p(x) - p_a) A,      (P2)
+    p(x) = p (V / (V + A x))^n,   F(x) = (p(x) - p_a) A,      (B2)
 
 and, differentiating at ``x = 0`` (``dp/dV = -n p / V``, ``dV/dx = A``), the
 stiffness the balance adds to the axis,
 
-    k = -dF/dx = n p A^2 / V.                                  (P3)
+    k = -dF/dx = n p A^2 / V.                                  (B3)
 
 The residual force, what the motor must supply besides accelerating the axis,
 is ``F(x) - M g = -k x + (n + 1) k A x^2 / (2 V) + ...``: a soft spring about
@@ -30,6 +30,9 @@ mid-stroke, stiffer at the bottom than at the top.  A vibration cycle at
 1-10 Hz is too fast for the gas to exchange heat with the walls, ``n = 1.4``
 (adiabatic, air); a slow trim move lets it, ``n -> 1`` (isothermal).  The tank
 is sized with the adiabatic exponent, for the vibration the axis isolates.
+
+(B1)-(B3) number this module's equations; the chapter "The platform and its
+axis model" derives them as axis-balance and axis-pneumatic-stiffness.
 
 Choices (stated in the chapter): two cylinders of 32 mm bore (an ISO 15552
 size), one on each side of the z screw so that the balance puts no moment on
@@ -66,7 +69,7 @@ def _positive(value, name: str, caller: str) -> float:
 
 def balance_pressure_Pa(mass_kg: float, area_m2: float, p_atm_Pa: float = ATMOSPHERIC_PRESSURE_PA,
                         g: float = GRAVITY) -> float:
-    """The absolute pressure that holds ``mass_kg`` on pistons of total area ``area_m2``, (P1)."""
+    """The absolute pressure that holds ``mass_kg`` on pistons of total area ``area_m2``, (B1)."""
     caller = "balance_pressure_Pa"
     m = _positive(mass_kg, "mass_kg", caller)
     a = _positive(area_m2, "area_m2", caller)
@@ -76,7 +79,7 @@ def balance_pressure_Pa(mass_kg: float, area_m2: float, p_atm_Pa: float = ATMOSP
 def polytropic_stiffness_N_per_m(p_abs_Pa: float, area_m2: float, volume_m3: float,
                                  n: float = ADIABATIC_EXPONENT) -> float:
     """k = n p A^2 / V of a gas volume ``volume_m3`` at absolute pressure ``p_abs_Pa`` under a
-    piston of area ``area_m2``, (P3)."""
+    piston of area ``area_m2``, (B3)."""
     caller = "polytropic_stiffness_N_per_m"
     p = _positive(p_abs_Pa, "p_abs_Pa", caller)
     a = _positive(area_m2, "area_m2", caller)
@@ -89,7 +92,7 @@ def polytropic_stiffness_N_per_m(p_abs_Pa: float, area_m2: float, volume_m3: flo
 
 @dataclass(frozen=True)
 class PneumaticBalance:
-    """Cylinders on a tank holding ``mass_kg`` at mid-stroke, (P1)-(P3).
+    """Cylinders on a tank holding ``mass_kg`` at mid-stroke, (B1)-(B3).
 
     Attributes
     ----------
@@ -125,7 +128,7 @@ class PneumaticBalance:
 
     @property
     def pressure_abs_Pa(self) -> float:
-        """Absolute pressure at mid-stroke, (P1)."""
+        """Absolute pressure at mid-stroke, (B1)."""
         return self.p_atm_Pa + self.weight_N / self.area_m2
 
     @property
@@ -138,7 +141,7 @@ class PneumaticBalance:
         return self.gas_volume_m3 - self.cylinder_volume_m3
 
     def stiffness_N_per_m(self, n: float | None = None) -> float:
-        """k = n p A^2 / V at mid-stroke, (P3); ``n`` defaults to the balance's own."""
+        """k = n p A^2 / V at mid-stroke, (B3); ``n`` defaults to the balance's own."""
         return polytropic_stiffness_N_per_m(self.pressure_abs_Pa, self.area_m2, self.gas_volume_m3,
                                             self.n if n is None else n)
 
@@ -151,13 +154,13 @@ class PneumaticBalance:
         return x
 
     def pressure_Pa(self, x_m, n: float | None = None) -> np.ndarray:
-        """Absolute pressure at travel ``x_m`` (up positive) after a polytropic change, (P2)."""
+        """Absolute pressure at travel ``x_m`` (up positive) after a polytropic change, (B2)."""
         x = self._travel(x_m, "PneumaticBalance.pressure_Pa")
         n = self.n if n is None else n
         return self.pressure_abs_Pa * (self.gas_volume_m3 / (self.gas_volume_m3 + self.area_m2 * x)) ** n
 
     def force_N(self, x_m, n: float | None = None) -> np.ndarray:
-        """Upward gas force on the moving part at travel ``x_m``, (P2)."""
+        """Upward gas force on the moving part at travel ``x_m``, (B2)."""
         return (self.pressure_Pa(x_m, n) - self.p_atm_Pa) * self.area_m2
 
     def residual_force_N(self, x_m, n: float | None = None) -> np.ndarray:
@@ -168,7 +171,7 @@ class PneumaticBalance:
 def design_balance(p: AxisParameters, bore_m: float = BORE_M, cylinders: int = CYLINDERS,
                    dead_length_m: float = DEAD_LENGTH_M, n: float = ADIABATIC_EXPONENT,
                    p_atm_Pa: float = ATMOSPHERIC_PRESSURE_PA) -> PneumaticBalance:
-    """Size the balance of axis ``p``: pressure by (P1), gas volume by (P3) solved for V,
+    """Size the balance of axis ``p``: pressure by (B1), gas volume by (B3) solved for V,
     ``V = n p A^2 / k`` with ``k = p.balance_stiffness_N_per_m``.
 
     Refuses an axis without a balance, and a stiffness the cylinders' own gas column
