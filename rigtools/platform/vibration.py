@@ -238,9 +238,12 @@ def stability_margins(d: VibrationDesign, delay_s: float = 0.0) -> dict[str, flo
     if delay_s:
         num, den = ct.pade(delay_s, 3)
         L = ct.series(L, ct.ss(ct.tf(num, den)))
-    gm = ct.stability_margins(L)[0]
-    f = np.logspace(-2, 3, 3000)
-    s_peak = float(np.max(np.abs(1.0 / (1.0 + _freqresp(L, f)))))
+    f = np.logspace(-2, math.log10(0.5 * d.sample_rate_Hz), 4000)
+    Lf = _freqresp(L, f)
+    s_peak = float(np.max(np.abs(1.0 / (1.0 + Lf))))
+    # gain margin: the smallest 1/|L| where L crosses the negative real axis
+    cross = np.nonzero((np.sign(Lf.imag[:-1]) != np.sign(Lf.imag[1:])) & (Lf.real[:-1] < 0))[0]
+    gm = float(np.min(1.0 / np.abs(Lf[cross]))) if cross.size else math.inf
     stable = bool(np.all(closed_loop(d, delay_s=delay_s).poles().real < 0))
     return {"stable": stable,
             "gain_margin_dB": float(20 * math.log10(gm)) if np.isfinite(gm) and gm > 0 else math.inf,
