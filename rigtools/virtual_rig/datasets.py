@@ -16,6 +16,7 @@ from .shaker import Accelerometer, VirtualShaker
 from .mount import DASHPOT_RIG, ROLL_DAMPER_RIG, SECOND_MODE_RIG, STIFFENING_RIG
 from .frame import FrameRig, InverterMotor, ReferenceExciter
 from .servo import ServoHardware, VirtualServo
+from .platform_friction import FRICTION_CLEAN_RIG, FRICTION_OFFSET_RIG, FRICTION_X_RIG
 
 __all__ = ["DATASETS", "Dataset", "STROKE_RIG", "write_all"]
 
@@ -138,6 +139,26 @@ DATASETS = (
             lambda: VirtualServo(hardware=ServoHardware.design(dead_zone_V=0.0, negative_gain_ratio=0.8,
                                                                velocity_limit_mm_per_s=60.0),
                                  seed=29).random_steps_experiment(40.0)),
+    Dataset("platform/friction_x.csv",
+            "Paper Figs. 5-6: constant-velocity tests on the virtual x axis (two-inertia axis with its belt, "
+            "direction-dependent Stribeck friction of parameters.AXES['x'], guides and screw misaligned so that the "
+            "friction grows by 8 % per stroke away from x = -30 mm, 1 % run-to-run scatter, cogging and ripple, "
+            "a PI speed loop on the 10000-count motor encoder at 1 kHz): mean encoder speed and mean torque "
+            "reading over whole ripple periods centred on the stroke, speeds +-0.5..150 rad/s, each twice (seed 31).",
+            lambda: FRICTION_X_RIG.constant_velocity_test(repeats=2, title="constant-velocity tests, x axis")),
+    Dataset("platform/friction_clean.csv",
+            "The same tests on an x axis with guides and screw in line and symmetric Coulomb + viscous friction "
+            f"(Tc = {FRICTION_CLEAN_RIG.friction_law.Tc_pos_Nm:.4g} N m, c = {FRICTION_CLEAN_RIG.friction_law.c_pos_Nms:.3g} "
+            "N m s, no Stribeck hump): a record on which the diagnosis must find nothing (seed 32).",
+            lambda: FRICTION_CLEAN_RIG.constant_velocity_test(
+                repeats=2, title="constant-velocity tests, aligned axis with Coulomb + viscous friction")),
+    Dataset("platform/friction_offset.csv",
+            f"The aligned Coulomb + viscous axis again, its drive reading the current "
+            f"{FRICTION_OFFSET_RIG.torque_offset_Nm:g} N m high (an offset of "
+            f"{100 * FRICTION_OFFSET_RIG.torque_offset_Nm / FRICTION_OFFSET_RIG.axis.torque_max_Nm:.2g} % of full "
+            "scale): a pure torque offset (seed 33).",
+            lambda: FRICTION_OFFSET_RIG.constant_velocity_test(
+                repeats=2, title="constant-velocity tests, a drive with a current-sensor offset")),
 )
 
 

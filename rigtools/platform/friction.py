@@ -1,0 +1,713 @@
+"""Friction of a platform axis: the laws, their identification, the compensation torque.
+
+Torques are at the ball screw in N m, speeds of the screw in rad/s (with the
+1:1 belt, the motor's speed in steady motion); a positive speed drives the
+upper base in +x and the friction torque the motor must supply has the sign of
+the speed.
+
+The laws (paper Section IV.A, Figs. 4-6; Armstrong-Helouvry 1991, Olsson et al. 1998):
+
+* Coulomb + viscous, ``T = Tc sign(v) + c v`` -- the model behind the viscous
+  coefficient c of eq. (5), read off as the slope of Fig. 5;
+* exponential Stribeck,
+  ``T = sign(v) [Tc + (Ts - Tc) exp(-(|v| / vs)^delta)] + c v``, which joins the
+  static friction Ts of the breakaway tests (Fig. 4) to the sliding line.  The
+  exponent is ``delta = 2`` (the Gaussian shape of Armstrong-Helouvry and of
+  LuGre): the curve leaves the static level with zero slope, so that ``vs`` is
+  plainly the speed at which the hump has fallen to 1/e, and the compensation
+  torque built on it has no kink at the edge of its band;
+* direction-dependent parameters (:class:`rigtools.platform.parameters.Friction`):
+  Fig. 6 is not symmetric, which the paper puts down to misaligned guides and
+  screw;
+* an optional torque offset ``T0`` (a current-sensor offset of the drive, or an
+  unbalanced load), which adds to every reading alike;
+* an optional variation along the stroke, :class:`FrictionAlongStroke`, a
+  factor ``1 + a1 x + a2 x^2`` on the whole law (misalignment preloads the nut
+  and the guides by an amount that changes with the position x).
+
+At rest (``v = 0``) the sliding law is not defined: the friction is whatever
+torque, up to the static level, keeps the axis still.  The functions here
+return 0 there (plus the offset).
+
+Identification follows the paper's tests: :func:`fit_viscous` fits the line of
+each direction to constant-velocity tests at speeds above the Stribeck region
+(Fig. 5), :func:`breakaway_torque` reads the static friction from a torque ramp
+(Fig. 4), :func:`fit_stribeck` fits the Stribeck curve of each direction
+through both with ``scipy.optimize.least_squares`` and gives standard errors
+(Fig. 6), and :func:`fit_along_stroke` fits the variation along the stroke to
+breakaway tests at several positions.  :func:`compensation_torque` is the
+friction-compensating torque of Section V.B.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from ..identification.nls import fit_curve
+from ..identification.regression import linear_regression
+from .parameters import Friction
+
+__all__ = [
+    "DELTA",
+    "V_BAND_RAD_PER_S",
+    "coulomb_viscous_torque",
+    "stribeck_torque",
+    "friction_torque",
+    "symmetric_friction",
+    "FrictionAlongStroke",
+    "fit_along_stroke",
+    "DirectionLine",
+    "ViscousFit",
+    "fit_viscous",
+    "Breakaway",
+    "breakaway_torque",
+    "StribeckFit",
+    "fit_stribeck",
+    "compensation_torque",
+    "plot_constant_velocity",
+    "plot_breakaway",
+    "plot_stribeck_curve",
+    "plot_compensation",
+    "plot_stribeck_explorer",
+]
+
+#: The Stribeck exponent of the book (Gaussian, as in Armstrong-Helouvry 1991 and LuGre).
+DELTA = 2.0
+#: Half-width of the band around zero speed in which the compensation ramps linearly.
+#: 1 rad/s of the motor is 1.6 counts of a 10000-count encoder per 1 ms sample: below it a
+#: filtered encoder speed cannot tell the direction reliably, and at it the Gaussian hump
+#: (vs = 4 rad/s) is still at 94 % of the static level.
+V_BAND_RAD_PER_S = 1.0
+
+_FRICTION_FIELDS = tuple(f.name for f in fields(Friction))
+
+
+# --- the laws ------------------------------------------------------------------------------
+
+def _speeds(v, caller: str) -> np.ndarray:
+    w = np.asarray(v, dtype=float)
+    if not np.all(np.isfinite(w)):
+        raise ValueError(f"{caller}: the speeds must be finite")
+    return w
+
+
+def _check_delta(delta, caller):
+    if not (np.ndim(delta) == 0 and np.isfinite(delta) and delta > 0):
+        raise ValueError(f"{caller}: the Stribeck exponent delta must be a positive number, got {delta!r}")
+
+
+def coulomb_viscous_torque(v, Tc_Nm: float, c_Nms: float):
+    """Symmetric Coulomb + viscous friction ``Tc sign(v) + c v`` [N m] at screw speed ``v`` [rad/s]."""
+    w = _speeds(v, "coulomb_viscous_torque")
+    return Tc_Nm * np.sign(w) + c_Nms * w
+
+
+def stribeck_torque(v, Tc_Nm: float, Ts_Nm: float, vs_rad_per_s: float, c_Nms: float, delta: float = DELTA):
+    """Symmetric exponential Stribeck law ``sign(v) [Tc + (Ts - Tc) exp(-(|v|/vs)^delta)] + c v`` [N m]."""
+    w = _speeds(v, "stribeck_torque")
+    _check_delta(delta, "stribeck_torque")
+    if not vs_rad_per_s > 0:
+        raise ValueError(f"stribeck_torque: vs_rad_per_s must be positive, got {vs_rad_per_s!r}")
+    a = np.abs(w)
+    return np.sign(w) * (Tc_Nm + (Ts_Nm - Tc_Nm) * np.exp(-(a / vs_rad_per_s) ** delta)) + c_Nms * w
+
+
+def symmetric_friction(Tc_Nm: float, c_Nms: float, Ts_Nm: float | None = None,
+                       vs_rad_per_s: float = 4.0) -> Friction:
+    """A :class:`Friction` with the same parameters in both directions (Coulomb + viscous if
+    ``Ts_Nm`` is None)."""
+    ts = Tc_Nm if Ts_Nm is None else Ts_Nm
+    return Friction(Tc_Nm, ts, c_Nms, Tc_Nm, ts, c_Nms, vs_rad_per_s)
+
+
+def _directional(w, friction: Friction):
+    pos = w >= 0
+    tc = np.where(pos, friction.Tc_pos_Nm, friction.Tc_neg_Nm)
+    ts = np.where(pos, friction.Ts_pos_Nm, friction.Ts_neg_Nm)
+    c = np.where(pos, friction.c_pos_Nms, friction.c_neg_Nms)
+    return tc, ts, c
+
+
+def friction_torque(v, friction: Friction, *, delta: float = DELTA, offset_Nm: float = 0.0, x=None,
+                    along_stroke: "FrictionAlongStroke | None" = None):
+    """The direction-dependent Stribeck torque [N m] at screw speed ``v`` [rad/s].
+
+    ``sign(v) [Tc + (Ts - Tc) exp(-(|v|/vs)^delta)] + c v`` with the positive parameters of
+    ``friction`` for v > 0 and the negative ones for v < 0, times ``along_stroke.factor(x)`` if
+    both are given (``x`` in m), plus ``offset_Nm``.  Zero (plus the offset) at rest.
+    """
+    w = _speeds(v, "friction_torque")
+    _check_delta(delta, "friction_torque")
+    tc, ts, c = _directional(w, friction)
+    t = np.sign(w) * (tc + (ts - tc) * np.exp(-(np.abs(w) / friction.vs_rad_per_s) ** delta)) + c * w
+    if along_stroke is not None:
+        if x is None:
+            raise ValueError("friction_torque: along_stroke needs the position x [m]")
+        t = t * along_stroke.factor(x)
+    return t + offset_Nm
+
+
+# --- friction along the stroke ---------------------------------------------------------------
+
+@dataclass(frozen=True)
+class FrictionAlongStroke:
+    """A factor ``1 + a1 x + a2 x^2`` on the friction law, x the travel from the stroke's
+    centre [m]: how misalignment makes the friction change along the stroke.
+
+    ``a1_per_m`` and ``a2_per_m2`` come from :func:`fit_along_stroke`; their standard errors
+    are kept for the record (zero when the factor is set by hand).
+    """
+
+    a1_per_m: float = 0.0
+    a2_per_m2: float = 0.0
+    se_a1_per_m: float = 0.0
+    se_a2_per_m2: float = 0.0
+
+    def factor(self, x):
+        x = np.asarray(x, dtype=float)
+        if not np.all(np.isfinite(x)):
+            raise ValueError("FrictionAlongStroke.factor: the positions x must be finite")
+        return 1.0 + self.a1_per_m * x + self.a2_per_m2 * x * x
+
+
+def fit_along_stroke(x_m, breakaway_Nm) -> FrictionAlongStroke:
+    """Fit ``|T_break| = T_0 (1 + a1 x + a2 x^2)`` to breakaway torques at several positions.
+
+    The breakaway torques of both directions may be pooled: the factor is common to the
+    whole law.  Linear regression of ``|T|`` on ``[1, x, x^2]`` (thesis 4.36), the factor's
+    coefficients the ratios to the constant, their standard errors by the delta method.
+    """
+    x = _speeds(x_m, "fit_along_stroke").ravel()
+    t = np.abs(_speeds(breakaway_Nm, "fit_along_stroke")).ravel()
+    if x.shape != t.shape:
+        raise ValueError(f"fit_along_stroke: {x.size} positions but {t.size} breakaway torques")
+    distinct = np.unique(np.round(x, 6)).size
+    if distinct < 4:
+        raise ValueError(f"fit_along_stroke: {distinct} distinct positions cannot identify a1_per_m and "
+                         "a2_per_m2 with their errors; breakaway tests at 4 positions at least are needed")
+    reg = linear_regression(np.column_stack([np.ones_like(x), x, x * x]), t, names=("T0", "b1", "b2"))
+    t0, b1, b2 = reg.theta
+    if not t0 > 0:
+        raise ValueError("fit_along_stroke: the fitted static friction at the centre is not positive")
+    g = np.array([[-b1 / t0 ** 2, 1 / t0, 0.0], [-b2 / t0 ** 2, 0.0, 1 / t0]])
+    cov = g @ reg.covariance @ g.T
+    return FrictionAlongStroke(float(b1 / t0), float(b2 / t0), float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1])))
+
+
+# --- constant-velocity tests (Fig. 5) --------------------------------------------------------
+
+@dataclass(frozen=True)
+class DirectionLine:
+    """The sliding line of one direction, ``|T| = Tc + c |v|``, with standard errors."""
+
+    direction: int       # +1 or -1
+    Tc_Nm: float
+    c_Nms: float
+    se_Tc_Nm: float
+    se_c_Nms: float
+    rows: int
+    sigma_Nm: float      # rms residual of the line
+
+    def torque(self, v):
+        w = np.asarray(v, dtype=float)
+        return self.direction * self.Tc_Nm + self.c_Nms * w
+
+
+@dataclass(frozen=True)
+class ViscousFit:
+    """The Coulomb + viscous lines of both directions fitted to constant-velocity tests (Fig. 5)."""
+
+    positive: DirectionLine | None
+    negative: DirectionLine | None
+    v_min_rad_per_s: float
+
+    @property
+    def lines(self) -> tuple[DirectionLine, ...]:
+        return tuple(d for d in (self.positive, self.negative) if d is not None)
+
+    @property
+    def c_mean_Nms(self) -> float:
+        """The mean viscous coefficient, the c of eq. (5)."""
+        return float(np.mean([d.c_Nms for d in self.lines]))
+
+
+def _table(v, T, caller):
+    v = _speeds(v, caller).ravel()
+    T = np.asarray(T, dtype=float).ravel()
+    if v.shape != T.shape:
+        raise ValueError(f"{caller}: {v.size} speeds but {T.size} torques")
+    if not np.all(np.isfinite(T)):
+        raise ValueError(f"{caller}: the torques must be finite")
+    return v, T
+
+
+def fit_viscous(v, T, v_min_rad_per_s: float = 20.0) -> ViscousFit:
+    """Fit ``T = +-Tc + c v`` per direction to constant-velocity tests with ``|v| >= v_min``.
+
+    ``v_min_rad_per_s`` keeps the rows in the Stribeck region out: by default 20 rad/s, five
+    Stribeck velocities of the platform's axes.  A direction with no rows is left out (None);
+    one with fewer than 3 distinct speeds is refused.
+    """
+    v, T = _table(v, T, "fit_viscous")
+    if not v_min_rad_per_s >= 0:
+        raise ValueError("fit_viscous: v_min_rad_per_s must be non-negative")
+    out = {}
+    for sign in (1, -1):
+        rows = sign * v >= max(v_min_rad_per_s, 1e-12)
+        if not np.any(rows):
+            out[sign] = None
+            continue
+        vv, tt = v[rows], T[rows]
+        distinct = np.unique(np.round(vv, 6)).size
+        if distinct < 3:
+            raise ValueError(f"fit_viscous: the {'positive' if sign > 0 else 'negative'} direction has {distinct} "
+                             f"distinct speed(s) above {v_min_rad_per_s:g} rad/s; Tc and c need 3 at least")
+        reg = linear_regression(np.column_stack([np.full(vv.size, float(sign)), vv]), tt, names=("Tc", "c"))
+        out[sign] = DirectionLine(sign, float(reg["Tc"]), float(reg["c"]), reg.std_error("Tc"), reg.std_error("c"),
+                                  int(vv.size), reg.sigma)
+    if out[1] is None and out[-1] is None:
+        raise ValueError(f"fit_viscous: no speed reaches {v_min_rad_per_s:g} rad/s; the constant-velocity tests "
+                         "must extend beyond the Stribeck region")
+    return ViscousFit(out[1], out[-1], float(v_min_rad_per_s))
+
+
+# --- breakaway tests (Fig. 4) ----------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Breakaway:
+    """Where a torque ramp set the axis moving: the static friction read off the ramp."""
+
+    torque_Nm: float     # signed torque at breakaway
+    time_s: float
+    index: int
+    direction: int
+
+
+def breakaway_torque(time_s, torque_Nm, motor_angle_rad, threshold_rad_per_s: float = 1.0,
+                     window_s: float = 0.01) -> Breakaway:
+    """The torque at which a slowly ramped motor torque sets the axis moving (Fig. 4).
+
+    Motion is detected on the motor encoder: the speed over ``window_s`` (the angle's change
+    over that time) exceeds ``threshold_rad_per_s``.  The threshold must lie above the speed at
+    which the ramp winds up the belt before the screw moves (ramp rate over the belt's
+    stiffness, 0.17 rad/s for 0.2 N m/s on the x axis) and below the speed the axis reaches
+    within a few milliseconds of breaking away.  The breakaway torque is the torque read at
+    the start of the window in which motion is first seen, averaged over the window before
+    it (the ramp is slow, so the average lags by half a window only).
+    """
+    caller = "breakaway_torque"
+    t = np.asarray(time_s, dtype=float).ravel()
+    q = np.asarray(torque_Nm, dtype=float).ravel()
+    th = np.asarray(motor_angle_rad, dtype=float).ravel()
+    if not (t.shape == q.shape == th.shape):
+        raise ValueError(f"{caller}: time, torque and angle differ in length ({t.size}, {q.size}, {th.size})")
+    for name, a in (("time_s", t), ("torque_Nm", q), ("motor_angle_rad", th)):
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{caller}: {name} holds non-finite values")
+    if t.size < 10:
+        raise ValueError(f"{caller}: {t.size} samples are too few for a breakaway test")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        raise ValueError(f"{caller}: time must increase strictly")
+    h = float(np.median(dt))
+    n = max(1, int(round(window_s / h)))
+    if t.size <= 2 * n:
+        raise ValueError(f"{caller}: the record ({t.size} samples) is shorter than two detection windows")
+    speed = (th[n:] - th[:-n]) / (t[n:] - t[:-n])
+    moving = np.flatnonzero(np.abs(speed) > threshold_rad_per_s)
+    if moving.size == 0:
+        raise ValueError(f"{caller}: the axis did not move: the torque reached {np.max(np.abs(q)):.4g} N m and the "
+                         f"encoder speed stayed below {threshold_rad_per_s:g} rad/s; the static friction is "
+                         "higher (ramp further) or the threshold too high")
+    start = int(moving[0])          # the window [start, start + n] shows the motion
+    if start < n:
+        raise ValueError(f"{caller}: the axis moved in the first {window_s:g} s: it was not at rest when the "
+                         "ramp began")
+    before = q[start - n:start + 1]
+    direction = int(np.sign(speed[start]))
+    return Breakaway(float(np.mean(before)), float(t[start]), start, direction)
+
+
+# --- the Stribeck curve (Fig. 6) -------------------------------------------------------------
+
+@dataclass(frozen=True)
+class StribeckFit:
+    """The direction-dependent Stribeck curve fitted to constant-velocity and breakaway tests.
+
+    ``friction`` holds the estimate; ``std_errors`` the standard error of each of its fields;
+    ``covariance`` that of ``theta`` = (Tc_pos, Ts_pos, c_pos, Tc_neg, Ts_neg, c_neg, vs).
+    """
+
+    friction: Friction
+    std_errors: dict
+    covariance: np.ndarray
+    delta: float
+    fit_percent: float
+    residual: np.ndarray
+    rows: int
+
+    @property
+    def theta(self) -> np.ndarray:
+        return np.array([getattr(self.friction, f) for f in _FRICTION_FIELDS])
+
+    def curve(self, v):
+        return friction_torque(v, self.friction, delta=self.delta)
+
+    def band(self, v, level: float = 0.95):
+        """``(T, low, high)``: the curve and its pointwise confidence band (delta method)."""
+        from scipy import stats
+
+        v = _speeds(v, "StribeckFit.band").ravel()
+        theta = self.theta
+        base = self.curve(v)
+        jac = np.empty((v.size, theta.size))
+        for j in range(theta.size):
+            step = 1e-6 * max(abs(theta[j]), 1e-6)
+            up = theta.copy()
+            up[j] += step
+            jac[:, j] = (friction_torque(v, Friction(*up), delta=self.delta) - base) / step
+        sd = np.sqrt(np.einsum("ij,jk,ik->i", jac, self.covariance, jac))
+        z = stats.norm.ppf(0.5 + level / 2)
+        return base, base - z * sd, base + z * sd
+
+
+def _stribeck_model(theta, d):
+    f = Friction(*theta)
+    return friction_torque(d["v"], f, delta=d["delta"])
+
+
+def fit_stribeck(v, T, breakaway_Nm=None, delta: float = DELTA, weights: str = "auto") -> StribeckFit:
+    """Fit the direction-dependent Stribeck curve through constant-velocity tests and breakaway torques.
+
+    Parameters
+    ----------
+    v, T : constant-velocity tests: screw speed [rad/s] (non-zero) and steady torque [N m].
+    breakaway_Nm : signed breakaway torques [N m] (Fig. 4), each a measurement of the curve's
+        limit at 0+ (positive) or 0- (negative), i.e. of Ts_pos or -Ts_neg.
+    delta : the Stribeck exponent, fixed.
+    weights : ``"auto"`` weights each group (constant-velocity rows, breakaway torques of each
+        direction) by the inverse of its scatter, estimated from the data (a first unweighted
+        fit for the rows, the sample deviation for the breakaways); ``"equal"`` weights all alike.
+
+    The fit is ``scipy.optimize.least_squares`` (through :func:`rigtools.identification.nls.fit_curve`)
+    with Ts >= Tc, c >= 0 and vs > 0, started from the lines of :func:`fit_viscous` and a grid of vs;
+    standard errors from ``sigma^2 (J^T J)^-1``.  Both directions are needed.
+    """
+    caller = "fit_stribeck"
+    v, T = _table(v, T, caller)
+    _check_delta(delta, caller)
+    if np.any(v == 0):
+        raise ValueError(f"{caller}: {np.count_nonzero(v == 0)} row(s) at zero speed: at rest the friction is "
+                         "any torque up to the static level, not a point of the curve; give breakaway "
+                         "torques for it")
+    b = np.zeros(0) if breakaway_Nm is None else _speeds(breakaway_Nm, caller).ravel()
+    if np.any(b == 0):
+        raise ValueError(f"{caller}: a breakaway torque of zero has no direction")
+    for sign, name in ((1, "positive"), (-1, "negative")):
+        if not np.any(sign * v > 0):
+            raise ValueError(f"{caller}: no constant-velocity test in the {name} direction; the direction-"
+                             "dependent curve needs both")
+    if v.size + b.size < 2 * 7:
+        raise ValueError(f"{caller}: {v.size} tests and {b.size} breakaway torques are too few for the seven "
+                         "parameters of the curve (14 measurements at least)")
+    vmax = float(np.max(np.abs(v)))
+    # starts: the lines above the Stribeck region (or of all rows if there are too few)
+    try:
+        lines = fit_viscous(v, T, v_min_rad_per_s=min(20.0, 0.3 * vmax))
+        pos, neg = lines.positive, lines.negative
+    except ValueError:
+        pos = neg = None
+    def _line(d, sign):
+        if d is not None:
+            return max(d.Tc_Nm, 1e-6), max(d.c_Nms, 0.0)
+        rows = sign * v > 0
+        return max(float(np.median(np.abs(T[rows]))), 1e-6), 0.0
+    (tcp, cp), (tcn, cn) = _line(pos, 1), _line(neg, -1)
+    tsp = max(float(np.mean(b[b > 0])) if np.any(b > 0) else tcp, tcp)
+    tsn = max(float(-np.mean(b[b < 0])) if np.any(b < 0) else tcn, tcn)
+    vv = np.concatenate([v, np.where(b > 0, 1e-9, -1e-9)])   # a breakaway is the curve at 0+ / 0-
+    yy = np.concatenate([T, b])
+    group = np.concatenate([np.zeros(v.size, int), np.where(b > 0, 1, 2)])
+    d = {"v": vv, "delta": float(delta)}
+    vmin = float(np.min(np.abs(v)))
+    lower = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.05 * vmin])
+    upper = np.array([np.inf, np.inf, np.inf, np.inf, np.inf, np.inf, 2.0 * vmax])
+    names = ("Tc_pos_Nm", "Ts_pos_Nm", "c_pos_Nms", "Tc_neg_Nm", "Ts_neg_Nm", "c_neg_Nms", "vs_rad_per_s")
+
+    def solve(w):
+        best = None
+        for vs0 in np.geomspace(max(0.2 * vmin, 1e-3), vmax, 7):
+            x0 = np.clip([tcp, tsp, cp, tcn, tsn, cn, vs0], lower, np.where(np.isfinite(upper), upper, 1e9))
+            fit = fit_curve(_stribeck_model, d, yy, x0, names=names, bounds=(lower, upper), weights=w,
+                            require_identifiable=False)
+            if best is None or fit.cost < best.cost:
+                best = fit
+        return best
+
+    w = np.ones_like(yy)
+    fit = solve(w)
+    if weights == "auto":
+        sig = np.empty(3)
+        res = fit.residual
+        sig[0] = np.sqrt(np.mean(res[group == 0] ** 2)) * np.sqrt(v.size / max(v.size - 7, 1))
+        for g in (1, 2):
+            rows = group == g
+            sig[g] = np.std(yy[rows], ddof=1) if np.count_nonzero(rows) > 1 else sig[0]
+        sig = np.maximum(sig, 1e-3 * max(sig.max(), 1e-12))
+        fit = solve(1.0 / sig[group])
+    elif weights != "equal":
+        raise ValueError(f"{caller}: weights must be 'auto' or 'equal', got {weights!r}")
+    theta = fit.x
+    # identifiability of the hump: vs must be seen in the data, not pushed to a bound
+    hump = max(theta[1] - theta[0], theta[4] - theta[3])
+    if hump > 0 and (theta[6] <= 1.01 * lower[6] or theta[6] >= 0.99 * upper[6]):
+        raise ValueError(f"{caller}: vs_rad_per_s cannot be identified: the fit puts it at a bound "
+                         f"({theta[6]:.3g} rad/s); the tests need speeds where the friction falls from the "
+                         f"static level (the slowest here is {vmin:.3g} rad/s)")
+    se = dict(zip(_FRICTION_FIELDS, fit.std_errors))
+    return StribeckFit(Friction(*theta), se, fit.covariance, float(delta), fit.fit_percent, fit.residual, yy.size)
+
+
+# --- compensation (Section V.B) ----------------------------------------------------------------
+
+def compensation_torque(v, friction: Friction, x=None, *, v_band_rad_per_s: float = V_BAND_RAD_PER_S,
+                        along_stroke: FrictionAlongStroke | None = None, delta: float = DELTA,
+                        share: float = 1.0):
+    """The friction-compensating motor torque [N m] at screw speed ``v`` [rad/s] (paper Section V.B).
+
+    Outside the band ``|v| >= v_band`` it is ``share`` times the identified friction
+    :func:`friction_torque` (direction-dependent Stribeck); inside it ramps linearly,
+    ``(v / v_band) T_f(+-v_band)``, through zero.  The ramp is the choice for the near-zero
+    band: a compensation that jumps by Ts_pos + Ts_neg as a noisy, filtered encoder speed
+    crosses zero chatters at the controller's 1 kHz and sets up a limit cycle at standstill;
+    the ramp makes it a steep but finite "viscous" term there, continuous everywhere.
+    ``x`` [m] with ``along_stroke`` scales it by the friction's variation along the stroke.
+
+    Vectorised; a scalar speed (and position) gives a float, cheaply enough for a 1 kHz loop.
+    """
+    if not v_band_rad_per_s > 0:
+        raise ValueError(f"compensation_torque: v_band_rad_per_s must be positive, got {v_band_rad_per_s!r}")
+    if np.ndim(v) == 0 and (x is None or np.ndim(x) == 0):
+        w = float(v)
+        if not math.isfinite(w):
+            raise ValueError("compensation_torque: the speed must be finite")
+        f = friction
+        a = abs(w)
+        pos = w >= 0
+        tc, ts, c = ((f.Tc_pos_Nm, f.Ts_pos_Nm, f.c_pos_Nms) if pos else (f.Tc_neg_Nm, f.Ts_neg_Nm, f.c_neg_Nms))
+        at = max(a, v_band_rad_per_s)
+        level = tc + (ts - tc) * math.exp(-((at / f.vs_rad_per_s) ** delta)) + c * at
+        t = math.copysign(level, w) * min(a / v_band_rad_per_s, 1.0) if a > 0 else 0.0
+        if along_stroke is not None:
+            if x is None:
+                raise ValueError("compensation_torque: along_stroke needs the position x [m]")
+            xx = float(x)
+            t *= 1.0 + along_stroke.a1_per_m * xx + along_stroke.a2_per_m2 * xx * xx
+        return share * t
+    w = _speeds(v, "compensation_torque")
+    edge = np.where(w >= 0, v_band_rad_per_s, -v_band_rad_per_s)
+    inside = np.abs(w) < v_band_rad_per_s
+    t = np.where(inside, (w / v_band_rad_per_s) * friction_torque(edge, friction, delta=delta),
+                 friction_torque(w, friction, delta=delta))
+    if along_stroke is not None:
+        if x is None:
+            raise ValueError("compensation_torque: along_stroke needs the position x [m]")
+        t = t * along_stroke.factor(np.broadcast_to(np.asarray(x, float), np.shape(t)))
+    return share * t
+
+
+# --- figures of the chapter ------------------------------------------------------------------
+
+def _plotting():
+    from .. import plotting   # imported here: the laws above serve a 1 kHz loop without matplotlib
+    return plotting
+
+
+def plot_constant_velocity(v, T, fit: ViscousFit | None = None, ax=None) -> "PlotHandle":
+    """Fig. 5: steady torque against constant speed, with the line of each direction.
+
+    Returns a PlotHandle with ``lines`` = (measured points, then the line of each fitted direction).
+    """
+    P = _plotting()
+    v, T = _table(v, T, "plot_constant_velocity")
+    fig, ax = P._new_axes(ax)
+    lines = []
+    (m,) = ax.plot(v, T, ls="none", marker="o", mfc="none", mec=P.COLORS["measured"], mew=1.2,
+                   label="measured (steady mean)", zorder=3)
+    lines.append(m)
+    if fit is not None:
+        for d in fit.lines:
+            vv = np.linspace(d.direction * fit.v_min_rad_per_s, d.direction * np.max(np.abs(v)), 50)
+            if d.direction > 0 and fit.v_min_rad_per_s > 0:
+                vv = np.linspace(0.0, np.max(v), 50)
+            elif fit.v_min_rad_per_s > 0:
+                vv = np.linspace(np.min(v), 0.0, 50)
+            name = "positive" if d.direction > 0 else "negative"
+            (ln,) = ax.plot(vv, d.torque(vv), color=P.COLORS["nominal"], ls="-" if d.direction > 0 else "--",
+                            label=f"{name}: Tc = {d.Tc_Nm:.3f} N m, c = {1e3 * d.c_Nms:.2f}e-3 N m s")
+            lines.append(ln)
+        ax.axvspan(-fit.v_min_rad_per_s, fit.v_min_rad_per_s, color="#e8e8e8", zorder=0,
+                   label="left out (Stribeck region)")
+    ax.axhline(0.0, color="#808080", lw=0.8)
+    ax.axvline(0.0, color="#808080", lw=0.8)
+    ax.set_xlabel("screw speed v [rad/s]")
+    ax.set_ylabel("steady motor torque T [N m]")
+    ax.legend(loc="upper left")
+    return P.PlotHandle(fig, (ax,), tuple(lines))
+
+
+def plot_breakaway(runs, breakaways=None, labels=None, axes=None) -> "PlotHandle":
+    """Fig. 4: breakaway tests -- the ramped torque (top) and the motor angle (bottom) against time.
+
+    ``runs`` are objects with ``time_s``, ``torque_Nm`` and ``motor_angle_rad`` arrays (e.g. the
+    virtual rig's breakaway runs); ``breakaways`` the :class:`Breakaway` of each, marked.
+    Returns a PlotHandle with ``axes`` = (torque, angle) and ``lines`` = the torque lines, then
+    the angle lines.
+    """
+    P = _plotting()
+    import matplotlib.pyplot as plt
+
+    runs = list(runs)
+    if not runs:
+        raise ValueError("plot_breakaway: no runs to draw")
+    if axes is None:
+        fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.6), sharex=True)
+    fig = axes[0].figure
+    labels = labels or [None] * len(runs)
+    cycle = ["#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9"]
+    tlines, alines = [], []
+    for i, run in enumerate(runs):
+        col = cycle[i % len(cycle)]
+        t = np.asarray(run.time_s)
+        (lt,) = axes[0].plot(t, np.abs(run.torque_Nm), color=col, lw=1.2, label=labels[i])
+        (la,) = axes[1].plot(t, 1e3 * np.abs(np.asarray(run.motor_angle_rad) - run.motor_angle_rad[0]),
+                             color=col, lw=1.2)
+        tlines.append(lt)
+        alines.append(la)
+        if breakaways is not None and breakaways[i] is not None:
+            b = breakaways[i]
+            axes[0].plot([b.time_s], [abs(b.torque_Nm)], ls="none", marker="v", ms=8, color=col,
+                         mec="black", zorder=4)
+            axes[1].axvline(b.time_s, color=col, lw=0.8, ls=":")
+    axes[0].set_ylabel("|motor torque| [N m]")
+    axes[1].set_ylabel("|motor angle| [mrad]")
+    axes[1].set_xlabel("time [s]")
+    axes[1].set_yscale("symlog", linthresh=100.0)
+    if any(labels):
+        axes[0].legend(loc="upper left")
+    return P.PlotHandle(fig, tuple(axes), tuple(tlines + alines))
+
+
+def plot_stribeck_curve(friction: Friction | None = None, *, measured=None, breakaway_Nm=None,
+                        fit: StribeckFit | None = None, truth: Friction | None = None, delta: float = DELTA,
+                        v_max: float = 150.0, ax=None, legend: bool = True) -> "PlotHandle":
+    """Fig. 6: the Stribeck curve of both directions, with the measurements it was fitted to.
+
+    Parameters
+    ----------
+    friction : the curve to draw (``fit.friction`` if ``fit`` is given and this is None).
+    measured : ``(v, T)`` of constant-velocity tests, drawn as open circles.
+    breakaway_Nm : signed breakaway torques, drawn at v = 0 as triangles.
+    fit : a :class:`StribeckFit`, whose 95 % band is shaded.
+    truth : a law to draw dotted for comparison (the virtual rig's).
+    v_max : the speed range drawn, +-v_max.
+
+    Returns a PlotHandle with ``lines`` = (positive branch, negative branch, then the measured
+    points, the breakaway points and the truth's two branches, each if drawn).
+    """
+    P = _plotting()
+    if friction is None:
+        if fit is None:
+            raise ValueError("plot_stribeck_curve: give a friction law or a fit")
+        friction = fit.friction
+    if not v_max > 0:
+        raise ValueError("plot_stribeck_curve: v_max must be positive")
+    fig, ax = P._new_axes(ax)
+    lines = []
+    for sign in (1, -1):
+        vv = sign * np.geomspace(1e-3 * v_max, v_max, 400)
+        vv = np.concatenate([[sign * 1e-9], vv])
+        label = "Stribeck curve" if sign > 0 else "_nolegend_"
+        (ln,) = ax.plot(vv, friction_torque(vv, friction, delta=delta), color=P.COLORS["extended"], label=label)
+        lines.append(ln)
+        if fit is not None:
+            _, lo, hi = fit.band(vv)
+            ax.fill_between(vv, lo, hi, color=P.COLORS["extended"], alpha=0.2, lw=0,
+                            label="95 % band" if sign > 0 else "_nolegend_")
+    if measured is not None:
+        mv, mt = _table(measured[0], measured[1], "plot_stribeck_curve")
+        keep = np.abs(mv) <= v_max
+        (m,) = ax.plot(mv[keep], mt[keep], ls="none", marker="o", mfc="none", mec=P.COLORS["measured"], mew=1.1,
+                       label="constant-velocity tests", zorder=3)
+        lines.append(m)
+    if breakaway_Nm is not None:
+        b = np.asarray(breakaway_Nm, dtype=float).ravel()
+        (mb,) = ax.plot(np.zeros_like(b), b, ls="none", marker="^", color=P.COLORS["measured"], ms=6,
+                        label="breakaway tests", zorder=4)
+        lines.append(mb)
+    if truth is not None:
+        for sign in (1, -1):
+            vv = sign * np.concatenate([[1e-9], np.geomspace(1e-3 * v_max, v_max, 400)])
+            (lt,) = ax.plot(vv, friction_torque(vv, truth, delta=delta), color=P.COLORS["reference"], ls=":",
+                            lw=1.6, label="virtual rig's law" if sign > 0 else "_nolegend_")
+            lines.append(lt)
+    ax.axhline(0.0, color="#808080", lw=0.8)
+    ax.axvline(0.0, color="#808080", lw=0.8)
+    ax.set_xlim(-v_max, v_max)
+    ax.set_xlabel("screw speed v [rad/s]")
+    ax.set_ylabel("friction torque T [N m]")
+    if legend:
+        ax.legend(loc="upper left")
+    return P.PlotHandle(fig, (ax,), tuple(lines))
+
+
+def plot_compensation(friction: Friction, v_band_rad_per_s: float = V_BAND_RAD_PER_S, v_max: float = 10.0,
+                      delta: float = DELTA, ax=None) -> "PlotHandle":
+    """The compensation torque near zero speed against the friction law it compensates.
+
+    Returns a PlotHandle with ``lines`` = (friction law positive, negative, compensation).
+    """
+    P = _plotting()
+    fig, ax = P._new_axes(ax)
+    lines = []
+    for sign in (1, -1):
+        vv = sign * np.concatenate([[1e-9], np.linspace(1e-3, v_max, 300)])
+        (ln,) = ax.plot(vv, friction_torque(vv, friction, delta=delta), color=P.COLORS["extended"],
+                        label="friction law" if sign > 0 else "_nolegend_")
+        lines.append(ln)
+    vv = np.linspace(-v_max, v_max, 801)
+    (lc,) = ax.plot(vv, compensation_torque(vv, friction, v_band_rad_per_s=v_band_rad_per_s, delta=delta),
+                    color=P.COLORS["nominal"], ls="--", label=f"compensation (band +-{v_band_rad_per_s:g} rad/s)")
+    lines.append(lc)
+    ax.axvspan(-v_band_rad_per_s, v_band_rad_per_s, color="#e8e8e8", zorder=0)
+    ax.axhline(0.0, color="#808080", lw=0.8)
+    ax.set_xlim(-v_max, v_max)
+    ax.set_xlabel("filtered encoder speed v [rad/s]")
+    ax.set_ylabel("torque [N m]")
+    ax.legend(loc="upper left")
+    return P.PlotHandle(fig, (ax,), tuple(lines))
+
+
+def plot_stribeck_explorer(Tc_pos_Nm: float = 0.12, Ts_pos_Nm: float = 0.20, c_pos_Nms: float = 1.5e-3,
+                           Tc_neg_Nm: float = 0.09, Ts_neg_Nm: float = 0.15, c_neg_Nms: float = 1.2e-3,
+                           vs_rad_per_s: float = 4.0, delta: float = DELTA,
+                           v_band_rad_per_s: float = V_BAND_RAD_PER_S) -> "PlotHandle":
+    """The figure of the chapter's widget: a Stribeck curve over +-150 rad/s (left) and near
+    zero with its compensation torque (right), from the friction parameters as numbers.
+
+    The defaults are the x axis's (:data:`rigtools.platform.parameters.AXES`).
+    """
+    import matplotlib.pyplot as plt
+
+    P = _plotting()
+    f = Friction(Tc_pos_Nm, max(Ts_pos_Nm, 0.0), c_pos_Nms, Tc_neg_Nm, max(Ts_neg_Nm, 0.0), c_neg_Nms,
+                 max(vs_rad_per_s, 1e-3))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 4.0))
+    h1 = plot_stribeck_curve(f, delta=delta, ax=a1, v_max=150.0)
+    h2 = plot_compensation(f, v_band_rad_per_s=v_band_rad_per_s, v_max=max(5.0, 3 * vs_rad_per_s), delta=delta,
+                           ax=a2)
+    a1.set_title("over the test range")
+    a2.set_title("near zero speed")
+    return P.PlotHandle(fig, (a1, a2), h1.lines + h2.lines)
