@@ -12,7 +12,7 @@ What the paper does not say, and we chose: the circle's period (8 s, so that its
 speed, 59 mm/s, and its acceleration, 46 mm/s^2, stay far below the position
 loop's band), the sweep's rate (0.5 Hz/s, 14 s), the runs' length (6 s, the
 first 3 s to settle), the friction compensation (the identified Stribeck curve of
-Chapter 10 with a 0.5 rad/s ramp through zero) and the sensors' noise
+Chapter 10, with a dead band below 0.25 rad/s) and the sensors' noise
 (:class:`rigtools.virtual_rig.platform.Sensors`).
 
 The position error is the encoder's travel less the set-point, low-passed at
@@ -76,10 +76,27 @@ TESTS = {
 }
 
 
-def compensation_for(name: str, share: float = 1.0, v_band_rad_per_s: float = 0.5) -> Callable:
-    """The friction compensation of axis ``name``: the identified Stribeck curve (Ch. 10)."""
+def compensation_for(name: str, share: float = 1.0, dead_band_rad_per_s: float = 0.25) -> Callable:
+    """The friction compensation of axis ``name``: ``share`` times the identified Stribeck curve
+    (Ch. 10), zero below ``dead_band_rad_per_s`` and rising linearly to full at twice it.
+
+    Why a dead band and not a ramp through zero: a ramp is a negative damping of
+    T_s / v_band at standstill (0.2 N m s/rad for a 0.5 rad/s ramp, 150 times the viscous
+    coefficient); fed by a noisy encoder speed it drives the belt mode into a limit cycle at
+    rest (about 68 Hz, 0.4 m/s^2 rms on the upper base in the virtual platform).  Below the
+    dead band the axis may stick -- at a speed of 0.25 rad/s, 0.8 mm/s.
+    """
     fr = axis(name).friction
-    return lambda w: compensation_torque(w, fr, v_band_rad_per_s=v_band_rad_per_s, share=share)
+    v0 = float(dead_band_rad_per_s)
+    if not v0 > 0:
+        raise ValueError(f"compensation_for: dead_band_rad_per_s must be positive, got {dead_band_rad_per_s!r}")
+
+    def compensation(w: float) -> float:
+        a = abs(w)
+        if a <= v0:
+            return 0.0
+        return share * min((a - v0) / v0, 1.0) * compensation_torque(w, fr, v_band_rad_per_s=1e-3)
+    return compensation
 
 
 def tone_amplitude(t, y, f_Hz: float) -> float:

@@ -194,11 +194,13 @@ class VirtualPlatformAxis:
     """One axis of the platform with its controller; :meth:`run` simulates an experiment."""
 
     def __init__(self, hardware: PlatformHardware, design: VibrationDesign | None,
-                 friction_compensation: Callable | None = None, seed: int = 0):
+                 friction_compensation: Callable | None = None, seed: int = 0,
+                 reference_fallback_rad_per_s: float = 0.5):
         self.hw = hardware
         self.design = design
         self.compensation = friction_compensation
         self.seed = seed
+        self.fallback_rad_per_s = float(reference_fallback_rad_per_s)
 
     def run(self, duration_s: float, base: Callable | None = None, x_ref: Callable | None = None,
             acceleration_loop: bool = True) -> PlatformRun:
@@ -272,10 +274,11 @@ class VirtualPlatformAxis:
         if x_ref is not None:
             dl = 1e-3
             ar = (np.asarray(x_ref(t + dl)) - 2 * xr + np.asarray(x_ref(t - dl))) / dl ** 2
+            wr = (np.asarray(x_ref(t + dl)) - np.asarray(x_ref(t - dl))) / (2 * dl) / r
             cond_d = ct.c2d(ct.ss(cond), dt, method="tustin")
             ar_seen = np.asarray(ct.forced_response(cond_d, T=t, U=ar).outputs).ravel()
         else:
-            ar = ar_seen = np.zeros(n)
+            ar = ar_seen = wr = np.zeros(n)
         m_eff = p.J_total_kgm2 / r
         k_bal = p.balance_stiffness_N_per_m * r      # the set-point's share of the balance spring
 
@@ -320,7 +323,10 @@ class VirtualPlatformAxis:
                     w_f = (v_f - vb_hp) / r
                 e_int += ki_pos * e
                 if self.compensation is not None:
-                    u_c = float(self.compensation(w_f))
+                    # the compensation's speed: the measured one, or the set-point's where the measured
+                    # one is below the fallback speed (through a reversal of the set-point the axis
+                    # would otherwise stick until the position error builds the static torque)
+                    u_c = float(self.compensation(w_f if abs(w_f) >= self.fallback_rad_per_s else wr[k]))
                 else:
                     u_c = d.viscous_compensation * c_lin * w_f
                 cmd = u_a + kp * e + e_int + kd * de_f + u_c - k_ff * base_m + m_eff * ar[k] + k_bal * xr[k]
