@@ -1,0 +1,785 @@
+"""Figures and small analyses of the chapter "Friction compensation and position control"
+(paper Sections V.B, V.C and Fig. 10).
+
+The chapter's helper module: the closed forms it derives (the placed poles of the
+position loop and what its filters make of them, the position loop's own
+transmissibility, the virtual mass of the acceleration loop, the belt mode's
+damping under the viscous compensation, the describing function of an
+over-compensated axis) and the figures drawn from them and from the virtual
+platform.  House style of :mod:`rigtools.plotting`: the design model is the
+nominal model (``COLORS["nominal"]``), a closed form or an approximation of it
+``COLORS["approximate"]`` (dashed), the virtual platform's runs "measured"
+(black) or, several of them, the colour cycle.
+
+Units: SI inside; travel in mm and torque in N m on the figures.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Mapping
+
+import control as ct
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
+from matplotlib.ticker import FuncFormatter, NullFormatter
+
+from ..plotting import COLORS, LINESTYLES, PlotHandle
+from .figures import frequency_response
+from .friction import friction_torque
+from .parameters import AxisParameters, Friction
+from .vibration import VibrationDesign, acceleration_controller, closed_loop, paper_design, position_gains
+
+__all__ = [
+    "placed_poles",
+    "rigid_loop_polynomial",
+    "position_loop_transmissibility",
+    "virtual_mass_poles",
+    "belt_mode",
+    "belt_mode_damping",
+    "speed_filter",
+    "setpoint_response",
+    "quasi_static_error",
+    "COMPENSATION_SPEEDS",
+    "simulate",
+    "describing_gain",
+    "limit_cycle_prediction",
+    "LimitCycle",
+    "slow_move_reference",
+    "hold_reference",
+    "error_stats",
+    "plot_speed_filter",
+    "plot_belt_damping",
+    "plot_position_transmissibility",
+    "plot_position_poles",
+    "plot_setpoint_response",
+    "plot_slow_move",
+    "plot_limit_cycle",
+    "plot_block_diagram",
+    "plot_circle",
+    "plot_position_loop",
+]
+
+TAU = 2 * math.pi
+_GUIDE = dict(color="#808080", lw=0.8, ls=":")
+_CYCLE = ["#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9"]
+
+
+def _check_design(d, caller: str) -> VibrationDesign:
+    if not isinstance(d, VibrationDesign):
+        raise TypeError(f"{caller}: expected a VibrationDesign, got {type(d).__name__}")
+    return d
+
+
+def _frequencies(f_Hz, caller: str) -> np.ndarray:
+    f = np.atleast_1d(np.asarray(f_Hz, dtype=float))
+    if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0):
+        raise ValueError(f"{caller}: the frequencies must be a non-empty 1-D array of positive numbers")
+    return f
+
+
+def _log_frequency(ax, f_range):
+    ax.set_xscale("log")
+    ax.set_xlim(*f_range)
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+
+
+def _band(ax, lo=3.0, hi=10.0, label=None):
+    ax.axvspan(lo, hi, color="#eeeeee", zorder=0, lw=0, label=label)
+
+
+# --- the position loop (Section V.C) ------------------------------------------------------------
+
+def placed_poles(d: VibrationDesign) -> np.ndarray:
+    """The poles pole placement asks for: the roots of s^2 + 2 zeta w_n s + w_n^2,
+    -w_n (zeta -+ sqrt(zeta^2 - 1)) [rad/s], sorted by magnitude (paper Sec. V.C)."""
+    d = _check_design(d, "placed_poles")
+    w, z = TAU * d.position_Hz, d.position_damping
+    return np.sort_complex(np.roots([1.0, 2 * z * w, w * w]).astype(complex))
+
+
+def rigid_loop_polynomial(d: VibrationDesign) -> np.ndarray:
+    """Characteristic polynomial (coefficients, highest power first) of the rigid axis under
+    the position PD and the viscous compensation, with the filters the design has.
+
+    On the screw, J_tot s^2 Theta + c s Theta = T with
+
+        T = (K_p + K_d w_f s/(s + w_f)) (X_ref - r Theta) + kappa c w_v/(s + w_v) s Theta
+
+    (derivative filtered at w_f, the compensation's encoder speed at w_v, share kappa);
+    times (s + w_v)(s + w_f):
+
+        J s^2 (s+w_v)(s+w_f) + c s [(s+w_v) - kappa w_v] (s+w_f)
+          + r K_p (s+w_v)(s+w_f) + r K_d w_f s (s+w_v)   (+ k_pn r^2 (s+w_v)(s+w_f) on z).
+
+    With kappa = 1 the viscous term is c s^2 (s + w_f): a residual that acts as an extra
+    inertia c / w_v below w_v.  Without the compensation (``viscous_compensation = 0``) the
+    design has no w_v and the polynomial is cubic.
+    """
+    d = _check_design(d, "rigid_loop_polynomial")
+    p = d.axis
+    r, J, c = p.r_m_per_rad, p.J_total_kgm2, p.c_Nms
+    kp, kd = position_gains(d)
+    kpn = p.balance_stiffness_N_per_m * r * r
+    wf = TAU * d.derivative_filter_Hz
+    P = np.polynomial.polynomial
+    s = np.array([0.0, 1.0])
+    sf = np.array([wf, 1.0])
+    if d.viscous_compensation:
+        wv = TAU * d.compensation_filter_Hz
+        sv = np.array([wv, 1.0])
+        k = d.viscous_compensation
+        terms = [
+            J * P.polymul(P.polymul([0, 0, 1.0], sv), sf),
+            c * P.polymul(P.polymul(s, [wv - k * wv, 1.0]), sf),
+            (r * kp + kpn) * P.polymul(sv, sf),
+            r * kd * wf * P.polymul(s, sv),
+        ]
+    else:
+        terms = [J * P.polymul([0, 0, 1.0], sf), c * P.polymul(s, sf), (r * kp + kpn) * sf, r * kd * wf * s]
+    out = np.zeros(max(len(t) for t in terms))
+    for t in terms:
+        out[:len(t)] += t
+    return out[::-1] / out[-1]
+
+
+def position_loop_transmissibility(p: AxisParameters, f_Hz, position_Hz: float = 2.0,
+                                   damping: float = 1.1) -> np.ndarray:
+    """|a_top / a_b| of the rigid axis under the position PD alone (viscous friction compensated):
+
+        T_p(s) = (rho s^2 + 2 zeta w_n s + w_n^2) / (s^2 + 2 zeta w_n s + w_n^2),
+        rho = J_rot / J_tot = (J_screw + J_motor) / J_tot,
+
+    from J_tot s^2 Theta = -(K_d s + K_p) r Theta - M r A_b and a_top = a_b + r s^2 Theta.
+    ``position_Hz = 0`` gives the drive-off plateau rho."""
+    f = _frequencies(f_Hz, "position_loop_transmissibility")
+    if not (position_Hz >= 0 and damping >= 0):
+        raise ValueError("position_loop_transmissibility: position_Hz and damping must be non-negative")
+    rho = (p.J_screw_kgm2 + p.J_motor_star_kgm2) / p.J_total_kgm2
+    s = 1j * TAU * f
+    w = TAU * position_Hz
+    return np.abs((rho * s * s + 2 * damping * w * s + w * w) / (s * s + 2 * damping * w * s + w * w))
+
+
+def virtual_mass_poles(d: VibrationDesign) -> np.ndarray:
+    """The position loop's poles with the acceleration loop closed, at low frequency, where
+    R(s) ~ mu: the torque per travel acceleration grows from m = J_tot/r to m + mu, so
+
+        (m + mu) s^2 + K_d s + K_p (+ k_pn r) = 0,
+        w' = w_n sqrt(m / (m + mu)),  zeta' = zeta sqrt(m / (m + mu))."""
+    d = _check_design(d, "virtual_mass_poles")
+    p = d.axis
+    m = p.J_total_kgm2 / p.r_m_per_rad
+    kp, kd = position_gains(d)
+    k = kp + p.balance_stiffness_N_per_m * p.r_m_per_rad
+    return np.sort_complex(np.roots([m + d.mu_Nm_per_m_s2, kd, k]).astype(complex))
+
+
+def belt_mode(system: ct.StateSpace, p: AxisParameters) -> complex:
+    """The closed-loop pole of ``system`` nearest the axis's belt mode (upper half plane)."""
+    poles = np.asarray(system.poles(), dtype=complex)
+    upper = poles[poles.imag > 0]
+    if upper.size == 0:
+        raise ValueError("belt_mode: the system has no complex poles")
+    w_b = TAU * p.belt_frequency_Hz
+    return complex(upper[np.argmin(np.abs(np.abs(upper) - w_b))])
+
+
+def belt_mode_damping(d: VibrationDesign, f_v_Hz=None) -> dict[str, float]:
+    """First-order (modal) damping of the belt mode under the position PD and the viscous
+    compensation, the acceleration loop open.
+
+    The undamped belt mode has the shape phi = [-J_m*/J*, 1] (screw, motor) and the modal
+    inertia m_b = J_m* (1 + J_m*/J*).  Each damper in phase with a speed adds phi^T C phi:
+    the belt's own c_b (1 + J_m*/J*)^2, the screw's viscous friction c (J_m*/J*)^2, the
+    position loop's derivative on the motor encoder, K_d r Re H_f(j w_b), and the compensation
+    on the motor speed, -kappa c Re H_v(j w_b), with H(s) = w/(s + w) the first-order filters:
+    Re H(j w_b) = 1/(1 + (w_b/w)^2).  The damping ratio is the sum over 2 w_b m_b.
+
+    Returns the terms [N m s/rad] and ``zeta``; ``f_v_Hz`` overrides the design's
+    compensation filter (``math.inf``: the unfiltered speed)."""
+    d = _check_design(d, "belt_mode_damping")
+    p = d.axis
+    fv = d.compensation_filter_Hz if f_v_Hz is None else float(f_v_Hz)
+    if not fv > 0:
+        raise ValueError("belt_mode_damping: the filter frequency must be positive")
+    fb = p.belt_frequency_Hz
+    wb = TAU * fb
+    ratio = p.J_motor_star_kgm2 / p.J_star_kgm2
+    _, kd = position_gains(d)
+
+    def re_h(f):
+        return 1.0 if math.isinf(f) else 1.0 / (1.0 + (fb / f) ** 2)
+
+    terms = {"belt": p.c_belt_Nms_per_rad * (1 + ratio) ** 2,
+             "screw": p.c_Nms * ratio ** 2,
+             "derivative": kd * p.r_m_per_rad * re_h(d.derivative_filter_Hz),
+             "compensation": -d.viscous_compensation * p.c_Nms * re_h(fv)}
+    m_b = p.J_motor_star_kgm2 * (1 + ratio)
+    terms["zeta"] = sum(terms.values()) / (2 * wb * m_b)
+    return terms
+
+
+def speed_filter(f_Hz, f_v_Hz: float = 10.0) -> np.ndarray:
+    """H_v(j w) = w_v / (j w + w_v): the first-order low-pass on the encoder speed."""
+    f = _frequencies(f_Hz, "speed_filter")
+    if not f_v_Hz > 0:
+        raise ValueError("speed_filter: f_v_Hz must be positive")
+    return 1.0 / (1.0 + 1j * f / f_v_Hz)
+
+
+def setpoint_response(d: VibrationDesign, f_Hz, feedforward: str = "full", rigid: bool = False) -> np.ndarray:
+    """Complex x / x_ref of the closed loop (both loops) at ``f_Hz``.
+
+    ``feedforward``:
+
+    * ``"none"``: the set-point through the position loop only, G_xr;
+    * ``"inertia"``: plus its acceleration through the axis's inertia as a torque,
+      m s^2 X_ref (and the balance spring's k_pn r X_ref on z): G_xr + G_xT (m s^2 + k_pn r);
+    * ``"full"``: as the virtual platform's controller does, also subtracted from the
+      acceleration loop's input as the accelerometer would see it, which adds C_a(s) s^2 X_ref
+      to the torque: G_xr + G_xT ((m + C_a) s^2 + k_pn r).
+
+    G are the closed loop's responses (:func:`rigtools.platform.vibration.closed_loop`)."""
+    d = _check_design(d, "setpoint_response")
+    f = _frequencies(f_Hz, "setpoint_response")
+    if feedforward not in ("none", "inertia", "full"):
+        raise ValueError(f"setpoint_response: feedforward must be 'none', 'inertia' or 'full', got {feedforward!r}")
+    cl = closed_loop(d, rigid=rigid)
+    s = 1j * TAU * f
+    g_r = np.ravel(cl[1, 1](s))
+    if feedforward == "none":
+        return g_r
+    p = d.axis
+    g_t = np.ravel(cl[1, 2](s))
+    m = p.J_total_kgm2 / p.r_m_per_rad
+    ca = np.ravel(acceleration_controller(d)(s)) if (feedforward == "full" and d.mu_Nm_per_m_s2) else 0.0
+    return g_r + g_t * ((m + ca) * s * s + p.balance_stiffness_N_per_m * p.r_m_per_rad)
+
+
+def quasi_static_error(d: VibrationDesign, x_ref: Callable, t, share: float = 0.0,
+                       friction: Friction | None = None) -> np.ndarray:
+    """The tracking error [m] of a slow move in sliding, where the position loop's stiffness alone
+    holds the uncompensated friction: e = x - x_ref = -(1 - share) T_f(omega_ref) / (K_p + k_pn r),
+    omega_ref = x_ref' / r the set-point's screw speed."""
+    d = _check_design(d, "quasi_static_error")
+    p = d.axis
+    tt = np.asarray(t, dtype=float)
+    dl = 1e-4
+    w = (np.asarray(x_ref(tt + dl)) - np.asarray(x_ref(tt - dl))) / (2 * dl) / p.r_m_per_rad
+    kp, _ = position_gains(d)
+    k = kp + p.balance_stiffness_N_per_m * p.r_m_per_rad
+    fr = p.friction if friction is None else friction
+    return -(1.0 - share) * friction_torque(w, fr) / k
+
+
+#: The speed the compensation reads, as the virtual platform's ``reference_fallback_rad_per_s``:
+#: the filtered encoder speed only; the set-point's speed where the encoder's is below 0.5 rad/s
+#: (the virtual platform's default); the set-point's speed only (a pure feedforward).
+COMPENSATION_SPEEDS = {"measured": 0.0, "blended": 0.5, "set-point": math.inf}
+
+
+def simulate(name: str = "x", duration_s: float = 8.0, x_ref: Callable | None = None, base: Callable | None = None,
+             share: float = 1.0, speed: str = "blended", seed: int = 1, design: VibrationDesign | None = None,
+             compensation: Callable | None = None):
+    """One run of the virtual platform's axis ``name`` under the paper's design with ``share``
+    times the identified friction compensation (:func:`rigtools.platform.campaign.compensation_for`;
+    0: none at all) read at the speed ``speed`` (a key of :data:`COMPENSATION_SPEEDS`), or under
+    ``compensation`` if given."""
+    from ..virtual_rig.platform import PlatformHardware, VirtualPlatformAxis
+    from .campaign import compensation_for
+    from .parameters import axis
+
+    if speed not in COMPENSATION_SPEEDS:
+        raise ValueError(f"simulate: speed must be one of {list(COMPENSATION_SPEEDS)}, got {speed!r}")
+    d = paper_design(name) if design is None else design
+    comp = compensation if compensation is not None else compensation_for(name, share=share)
+    sim = VirtualPlatformAxis(PlatformHardware(axis(name)), d, comp, seed=seed,
+                              reference_fallback_rad_per_s=COMPENSATION_SPEEDS[speed])
+    return sim.run(duration_s, base=base, x_ref=x_ref)
+
+
+# --- over-compensation: the describing function ----------------------------------------------------
+
+def describing_gain(friction: Friction, V_rad_per_s, n: int = 2048) -> np.ndarray:
+    """Describing function N(V) [N m s/rad] of the friction law at a sinusoidal screw speed of
+    amplitude V: the first Fourier coefficient of T_f(V sin phi) over V,
+    N(V) = (1/(pi V)) int_0^{2 pi} T_f(V sin phi) sin phi dphi.  For Coulomb + viscous,
+    4 T_c/(pi V) + c (the mean of the directions' levels)."""
+    V = np.atleast_1d(np.asarray(V_rad_per_s, dtype=float))
+    if not (np.all(np.isfinite(V)) and np.all(V > 0)):
+        raise ValueError("describing_gain: the speed amplitudes must be positive")
+    phi = (np.arange(n) + 0.5) * TAU / n
+    s = np.sin(phi)
+    T = friction_torque(np.outer(V, s), friction)
+    return (T * s).mean(axis=1) * 2.0 / V
+
+
+@dataclass(frozen=True)
+class LimitCycle:
+    """The describing-function prediction of an over-compensated axis's limit cycle."""
+
+    share: float
+    f_Hz: float
+    speed_rad_per_s: float
+    amplitude_m: float
+
+
+def limit_cycle_prediction(d: VibrationDesign, share: float, friction: Friction | None = None) -> LimitCycle:
+    """The hunting of an axis whose friction compensation is ``share`` > 1 times the friction.
+
+    At the position loop's slow poles the net friction (1 - share) T_f is a negative friction.
+    With the acceleration loop's virtual mass (R ~ mu) the travel obeys
+    (m + mu) x'' + K_d x' + K_p x = (share - 1) T_f(x'/r), and a sinusoid x = X sin(w t) of
+    screw speed V = w X / r balances it when (harmonic balance)
+
+        w^2 = K_p / (m + mu),     K_d r = (share - 1) N(V),
+
+    N the describing function of T_f.  Returns frequency, speed amplitude and travel
+    amplitude of the one stable solution (the larger V: there N falls with V)."""
+    d = _check_design(d, "limit_cycle_prediction")
+    if not share > 1:
+        raise ValueError(f"limit_cycle_prediction: a limit cycle needs share > 1, got {share!r}")
+    p = d.axis
+    fr = p.friction if friction is None else friction
+    r = p.r_m_per_rad
+    m = p.J_total_kgm2 / r
+    kp, kd = position_gains(d)
+    w = math.sqrt((kp + p.balance_stiffness_N_per_m * r) / (m + d.mu_Nm_per_m_s2))
+    target = kd * r / (share - 1.0)
+    V = np.geomspace(1e-2, 1e3, 4000)
+    N = describing_gain(fr, V)
+    above = np.nonzero(N > target)[0]
+    if above.size == 0:
+        raise ValueError("limit_cycle_prediction: no limit cycle, the position loop damps the friction")
+    i = above[-1]
+    if i + 1 >= V.size:
+        raise ValueError("limit_cycle_prediction: no limit cycle below 1000 rad/s")
+    # interpolate the crossing on log V
+    lv = np.interp(target, [N[i + 1], N[i]], [math.log(V[i + 1]), math.log(V[i])])
+    Vc = math.exp(lv)
+    return LimitCycle(float(share), w / TAU, Vc, Vc * r / w)
+
+
+# --- references and run statistics ---------------------------------------------------------------
+
+def slow_move_reference(amplitude_m: float = 0.020, f_Hz: float = 0.25) -> Callable:
+    """x_ref(t) = X (1 - cos w t): a sinusoid of amplitude X about X that starts at rest
+    (a reversal) at t = 0, so that the run starts without a step of speed."""
+    if not (amplitude_m > 0 and f_Hz > 0):
+        raise ValueError("slow_move_reference: amplitude_m and f_Hz must be positive")
+    w = TAU * f_Hz
+
+    def ref(t):
+        return amplitude_m * (1.0 - np.cos(w * np.asarray(t, dtype=float)))
+    return ref
+
+
+def hold_reference(amplitude_m: float = 0.020, move_s: float = 2.0) -> Callable:
+    """A move of 2 X in ``move_s`` (half a cosine), then a hold at 2 X."""
+    if not (amplitude_m > 0 and move_s > 0):
+        raise ValueError("hold_reference: amplitude_m and move_s must be positive")
+    w = math.pi / move_s
+
+    def ref(t):
+        tt = np.clip(np.asarray(t, dtype=float), 0.0, move_s)
+        return amplitude_m * (1.0 - np.cos(w * tt))
+    return ref
+
+
+def error_stats(run, t0: float = 0.0, t1: float | None = None) -> dict[str, float]:
+    """rms, largest and peak-to-peak tracking error [mm] (encoder less set-point) of a
+    virtual-platform run between ``t0`` and ``t1`` [s]."""
+    t = np.asarray(run.time)
+    m = (t >= t0) & (t <= (t[-1] if t1 is None else t1))
+    if np.count_nonzero(m) < 10:
+        raise ValueError("error_stats: fewer than 10 samples in the window")
+    e = 1e3 * (np.asarray(run.x_encoder) - np.asarray(run.x_ref))[m]
+    return {"rms_mm": float(np.sqrt(np.mean(e ** 2))), "max_mm": float(np.max(np.abs(e))),
+            "ptp_mm": float(np.ptp(e)), "mean_mm": float(np.mean(e))}
+
+
+# --- figures ---------------------------------------------------------------------------------
+
+def plot_speed_filter(f_v_Hz=(5.0, 10.0, 20.0), axes=None, f_range=(0.3, 100.0)) -> PlotHandle:
+    """What the low-pass on the encoder speed costs: its phase lag (left) and the share of the
+    viscous torque the compensation leaves uncompensated, |1 - H_v| = |s/(s + w_v)| (right),
+    for each corner in ``f_v_Hz``; the vibration band 3-10 Hz shaded.
+
+    Returns a PlotHandle with ``lines`` = the lag lines, then the residual lines."""
+    fv = np.atleast_1d(np.asarray(f_v_Hz, dtype=float))
+    if fv.size == 0 or np.any(~np.isfinite(fv)) or np.any(fv <= 0):
+        raise ValueError("plot_speed_filter: the corners must be positive")
+    if axes is None:
+        fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.8))
+    fig = axes[0].figure
+    f = np.geomspace(*f_range, 600)
+    lags, res = [], []
+    for i, c in enumerate(fv):
+        h = speed_filter(f, c)
+        kw = dict(color=COLORS["nominal"], lw=2.2) if c == 10.0 else dict(color=_CYCLE[(i + 2) % 6], lw=1.4)
+        lags += axes[0].plot(f, -np.degrees(np.angle(h)), label=f"f_v = {c:g} Hz", **kw)
+        res += axes[1].plot(f, 100 * np.abs(1 - h), label=f"f_v = {c:g} Hz", **kw)
+    for ax in axes:
+        _band(ax)
+        _log_frequency(ax, f_range)
+        ax.set_xlabel("frequency f [Hz]")
+    axes[0].set_ylabel("phase lag of the speed [°]")
+    axes[0].set_ylim(0, 90)
+    axes[0].yaxis.set_major_locator(plt.MultipleLocator(15))
+    axes[1].set_ylabel("viscous torque left [%]")
+    axes[1].set_ylim(0, 100)
+    axes[0].legend(loc="upper left")
+    axes[0].set_title("lag of the filtered encoder speed")
+    axes[1].set_title("|1 - H_v|: what the compensation misses")
+    return PlotHandle(fig, tuple(axes), tuple(lags + res))
+
+
+def plot_belt_damping(designs: Mapping[str, VibrationDesign], f_v_Hz=None, ax=None) -> PlotHandle:
+    """Damping ratio of the belt mode against the corner of the compensation's speed filter,
+    for each design (position loop closed, acceleration loop open): the closed loop's pole
+    (solid) and the modal estimate :func:`belt_mode_damping` (dashed). Below zero the belt mode
+    is unstable.
+
+    Returns a PlotHandle with ``lines`` = (pole line, estimate line) per design."""
+    fv = np.geomspace(2.0, 2000.0, 40) if f_v_Hz is None else _frequencies(f_v_Hz, "plot_belt_damping")
+    fig, ax = _new(ax)
+    lines = []
+    for i, (label, d) in enumerate(designs.items()):
+        d = _check_design(d, "plot_belt_damping")
+        col = _CYCLE[i % len(_CYCLE)]
+        z_pole, z_est = [], []
+        for f in fv:
+            dd = d.with_(compensation_filter_Hz=float(f))
+            s = belt_mode(closed_loop(dd, acceleration_loop=False), d.axis)
+            z_pole.append(-s.real / abs(s))
+            z_est.append(belt_mode_damping(dd)["zeta"])
+        lines += ax.plot(fv, 100 * np.array(z_pole), color=col, label=label)
+        lines += ax.plot(fv, 100 * np.array(z_est), color=col, ls="--", lw=1.2)
+    ax.axhline(0.0, color="black", lw=0.9)
+    ax.plot([], [], color="#606060", ls="--", lw=1.2, label="modal estimate")
+    _log_frequency(ax, (fv[0], fv[-1]))
+    ax.set_xlabel("corner of the speed filter f_v [Hz]")
+    ax.set_ylabel("belt-mode damping ratio [%]")
+    ax.legend(loc="best")
+    return PlotHandle(fig, (ax,), tuple(lines))
+
+
+def _new(ax, figsize=None):
+    if ax is None:
+        fig, ax = plt.subplots(figsize=figsize)
+    return ax.figure, ax
+
+
+def plot_position_transmissibility(p: AxisParameters, designs: Mapping[str, VibrationDesign] | None = None,
+                                   ax=None, f_range=(0.3, 100.0)) -> PlotHandle:
+    """|a_top/a_b| of the position loop alone (no acceleration loop): the closed form
+    :func:`position_loop_transmissibility` of the rigid axis (dashed) and the design model with
+    the belt and the filters (solid) for each design, with the drive-off plateau J_rot/J_tot.
+
+    Returns a PlotHandle with ``lines`` = (closed form, design model) per design, then the plateau."""
+    if designs is None:
+        base = paper_design(p.name)
+        designs = {"2 Hz, damping 1.1 (paper)": base,
+                   "0.5 Hz, damping 1.0": base.with_(position_Hz=0.5, position_damping=1.0)}
+    fig, ax = _new(ax)
+    f = np.geomspace(*f_range, 600)
+    lines = []
+    for i, (label, d) in enumerate(designs.items()):
+        col = COLORS["nominal"] if i == 0 else _CYCLE[(i + 1) % 6]
+        t_cf = position_loop_transmissibility(p, f, d.position_Hz, d.position_damping)
+        cl = closed_loop(d, acceleration_loop=False)
+        t_m = np.abs(frequency_response(cl, "a_top", "a_b", f))
+        lines += ax.plot(f, 20 * np.log10(t_cf), color=col, ls="--", lw=1.3)
+        lines += ax.plot(f, 20 * np.log10(t_m), color=col, label=label)
+    rho = (p.J_screw_kgm2 + p.J_motor_star_kgm2) / p.J_total_kgm2
+    lines += ax.plot(f, np.full_like(f, 20 * math.log10(rho)), color=COLORS["approximate"],
+                     ls=LINESTYLES["approximate"], label="drive off, J_rot/J_tot")
+    ax.plot([], [], color="#606060", ls="--", lw=1.3, label="closed form, rigid axis")
+    _band(ax)
+    _log_frequency(ax, f_range)
+    ax.set_xlabel("frequency f [Hz]")
+    ax.set_ylabel("|a_top / a_b| [dB]")
+    ax.legend(loc="lower left")
+    return PlotHandle(fig, (ax,), tuple(lines))
+
+
+def plot_position_poles(d: VibrationDesign, ax=None, f_max_Hz: float = 5.0) -> PlotHandle:
+    """The s-plane near the origin: the placed poles, the rigid axis's closed-loop poles with
+    the design's filters, the virtual-mass estimate and the full design model's poles (both
+    loops, belt and conditioning), all in Hz (s / 2 pi).
+
+    Returns a PlotHandle with ``lines`` = (placed, rigid with filters, virtual mass, full model)."""
+    d = _check_design(d, "plot_position_poles")
+    fig, ax = _new(ax, figsize=(7.0, 4.2))
+    sets = [
+        ("placed (pole placement)", placed_poles(d), dict(marker="o", mfc="none", ms=11, mew=1.6,
+                                                          color=COLORS["reference"])),
+        ("rigid axis, filters of the design", np.roots(rigid_loop_polynomial(d)),
+         dict(marker="x", ms=9, mew=1.8, color=COLORS["nominal"])),
+        ("virtual mass m + mu (estimate)", virtual_mass_poles(d), dict(marker="s", mfc="none", ms=9, mew=1.4,
+                                                                       color=COLORS["approximate"])),
+        ("design model, both loops", closed_loop(d).poles(), dict(marker="+", ms=12, mew=1.8,
+                                                                  color=COLORS["extended"])),
+    ]
+    lines = []
+    for label, poles, kw in sets:
+        q = np.asarray(poles, dtype=complex) / TAU
+        q = q[np.abs(q) <= f_max_Hz]
+        (ln,) = ax.plot(q.real, q.imag, ls="none", label=label, **kw)
+        lines.append(ln)
+    ax.axvline(0.0, color="black", lw=0.9)
+    ax.axhline(0.0, color="#808080", lw=0.8)
+    ax.set_xlim(-f_max_Hz, 0.3)
+    ax.set_xlabel("Re s / 2π [Hz]")
+    ax.set_ylabel("Im s / 2π [Hz]")
+    ax.legend(loc="upper left")
+    return PlotHandle(fig, (ax,), tuple(lines))
+
+
+def plot_setpoint_response(d: VibrationDesign, ax=None, f_range=(0.05, 20.0)) -> PlotHandle:
+    """|x / x_ref| of the design model with both loops closed (:func:`setpoint_response`): the
+    set-point through the position loop only, with its acceleration fed forward through the
+    inertia, and also taken out of the acceleration loop (as the virtual platform does).
+
+    Returns a PlotHandle with ``lines`` = (none, inertia, full)."""
+    d = _check_design(d, "plot_setpoint_response")
+    fig, ax = _new(ax)
+    f = np.geomspace(*f_range, 500)
+    lines = []
+    for mode, label, kw in (("none", "position loop only", dict(color=COLORS["approximate"], ls="--")),
+                            ("inertia", "+ m s² x_ref fed forward", dict(color=COLORS["extended"], ls="-.")),
+                            ("full", "+ set-point acceleration out of the acceleration loop",
+                             dict(color=COLORS["nominal"]))):
+        lines += ax.plot(f, 20 * np.log10(np.abs(setpoint_response(d, f, mode))), label=label, **kw)
+    _band(ax)
+    _log_frequency(ax, f_range)
+    ax.set_xlabel("frequency f [Hz]")
+    ax.set_ylabel("|x / x_ref| [dB]")
+    ax.legend(loc="lower left")
+    return PlotHandle(fig, (ax,), tuple(lines))
+
+
+def plot_slow_move(runs: Mapping[str, object], axes=None, t_range=None,
+                   quasi_static: Mapping[str, np.ndarray] | None = None) -> PlotHandle:
+    """The slow position move on the virtual platform, one run per label: the tracking error
+    (encoder less set-point, top) and the friction torque at the screw (bottom) against time;
+    ``quasi_static`` maps labels to the quasi-static error [m] (:func:`quasi_static_error`) at
+    the runs' times, drawn dashed in the run's colour.
+
+    Returns a PlotHandle with ``axes`` = (error, friction) and ``lines`` = the error lines,
+    the friction lines, then the quasi-static lines."""
+    if not runs:
+        raise ValueError("plot_slow_move: no runs to draw")
+    if axes is None:
+        fig, axes = plt.subplots(2, 1, figsize=(9.0, 6.4), sharex=True,
+                                 gridspec_kw=dict(height_ratios=[1.3, 1.0]))
+    fig = axes[0].figure
+    el, fl = [], []
+    for i, (label, run) in enumerate(runs.items()):
+        col = _CYCLE[i % len(_CYCLE)]
+        el += axes[0].plot(run.time, 1e3 * (run.x_encoder - run.x_ref), color=col, lw=1.3, label=label)
+        fl += axes[1].plot(run.time, run.friction, color=col, lw=0.9)
+    ql = []
+    for label, e in (quasi_static or {}).items():
+        col = _CYCLE[list(runs).index(label) % len(_CYCLE)]
+        run = runs[label]
+        ql += axes[0].plot(run.time, 1e3 * np.asarray(e), color=col, ls="--", lw=1.0)
+    axes[0].axhline(0.0, color="#808080", lw=0.8)
+    axes[1].axhline(0.0, color="#808080", lw=0.8)
+    axes[0].set_ylabel("error x_m - x_ref [mm]")
+    axes[1].set_ylabel("friction at the screw [N m]")
+    axes[1].set_xlabel("time t [s]")
+    if t_range is not None:
+        axes[1].set_xlim(*t_range)
+    axes[0].legend(loc="upper right", ncol=len(runs) if len(runs) <= 4 else 2)
+    return PlotHandle(fig, tuple(axes), tuple(el + fl + ql))
+
+
+def plot_limit_cycle(runs: Mapping[str, object], predictions: Mapping[str, LimitCycle] | None = None,
+                     ax=None) -> PlotHandle:
+    """Travel error against time for a move and hold, one run per label, with the describing-
+    function amplitude of each predicted limit cycle as a dotted band +-X.
+
+    Returns a PlotHandle with ``lines`` = the runs' lines, then the predicted bounds."""
+    fig, ax = _new(ax, figsize=(9.0, 3.8))
+    lines = []
+    for i, (label, run) in enumerate(runs.items()):
+        lines += ax.plot(run.time, 1e3 * (run.x_encoder - run.x_ref), color=_CYCLE[i % len(_CYCLE)], lw=1.2,
+                         label=label)
+    for i, (label, lc) in enumerate((predictions or {}).items()):
+        col = _CYCLE[(list(runs).index(label) if label in runs else i) % len(_CYCLE)]
+        for sign in (1, -1):
+            lines += ax.plot(ax.get_xlim(), [sign * 1e3 * lc.amplitude_m] * 2, color=col, ls=":", lw=1.4)
+    ax.axhline(0.0, color="#808080", lw=0.8)
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("error x_m - x_ref [mm]")
+    ax.legend(loc="lower left", ncol=len(runs))
+    return PlotHandle(fig, (ax,), tuple(lines))
+
+
+def _box(ax, xy, w, h, text, color="#ffffff", edge="#404040", fs=9.0):
+    x, y = xy
+    ax.add_patch(FancyBboxPatch((x - w / 2, y - h / 2), w, h, boxstyle="round,pad=0.02,rounding_size=0.08",
+                                fc=color, ec=edge, lw=1.2))
+    return ax.text(x, y, text, ha="center", va="center", fontsize=fs, linespacing=1.35)
+
+
+def _sum(ax, xy, r=0.17):
+    ax.add_patch(plt.Circle(xy, r, fc="white", ec="#404040", lw=1.2, zorder=3))
+    return ax.text(xy[0], xy[1], "Σ", ha="center", va="center", fontsize=9.5, zorder=4)
+
+
+def _wire(ax, pts, arrow=True, color="#404040"):
+    """A polyline through ``pts``, with an arrow head on its last segment."""
+    pts = np.asarray(pts, dtype=float)
+    stop = len(pts) - 1 if arrow else len(pts)
+    ax.plot(pts[:stop, 0], pts[:stop, 1], color=color, lw=1.1, solid_capstyle="butt")
+    if arrow:
+        ax.add_patch(FancyArrowPatch(tuple(pts[-2]), tuple(pts[-1]), arrowstyle="-|>", mutation_scale=10,
+                                     color=color, lw=1.1, shrinkA=0, shrinkB=0))
+
+
+def _label(ax, xy, text, ha="center", va="bottom", fs=8.5, **kw):
+    return ax.text(xy[0], xy[1], text, ha=ha, va=va, fontsize=fs, color="#202020", **kw)
+
+
+def plot_block_diagram(ax=None) -> PlotHandle:
+    """The combined controller of one axis (paper Fig. 10, redrawn from Sections V.A-V.C and
+    the virtual platform's controller): the acceleration loop (regulator (12) and notch, on the
+    conditioned top acceleration less the set-point's acceleration as the accelerometer would
+    see it), the set-point's feedforward m s^2 x_ref, the position PD on the motor encoder, and
+    the friction compensation on the filtered encoder speed, summed into the motor torque.
+
+    Returns a PlotHandle with ``texts`` = the block and signal labels."""
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(11.0, 5.9))
+    fig = ax.figure
+    ax.set_xlim(0.0, 12.6)
+    ax.set_ylim(0.0, 6.9)
+    ax.set_aspect("equal")
+    ax.axis("off")
+    blue, orange, green, purple, grey = "#dbe9f6", "#fbe3d3", "#d9f0e6", "#f0e3ee", "#ececec"
+    T = []
+    xc, w = 6.4, 2.7                                   # the column of the four actions
+    rows = {"a": 5.3, "ff": 4.1, "p": 2.9, "c": 1.6}
+    T.append(_box(ax, (11.0, 3.5), 2.0, 1.7, "axis\nmotor, belt, screw\nfriction $T_f$", color=grey, fs=9.5))
+    ax.add_patch(FancyBboxPatch((8.75, 1.25), 0.5, 4.4, boxstyle="round,pad=0.02,rounding_size=0.2",
+                                fc="white", ec="#404040", lw=1.2))
+    T.append(ax.text(9.0, 3.5, "Σ", ha="center", va="center", fontsize=12))
+    T.append(_box(ax, (xc, rows["a"]), w, 0.85, r"vibration control (V.A)" "\n" r"$-R(s)\,N(s)$: regulator (12), notch",
+                  color=blue))
+    T.append(_box(ax, (xc, rows["ff"]), w, 0.85, "set-point feedforward\n" r"$m\,s^2 x_{ref}\;(+\,k_{pn} r\, x_{ref}$ on z)",
+                  color=purple))
+    T.append(_box(ax, (xc, rows["p"]), w, 0.85, "position control (V.C)\n" r"$K_p + K_d\,s$, pole placement",
+                  color=green))
+    T.append(_box(ax, (xc, rows["c"]), w, 0.85, "friction compensation (V.B)\n$T_c(\\omega, x)$, Stribeck curve",
+                  color=orange))
+    for key, name in (("a", "$u_a$"), ("ff", "$u_{ff}$"), ("p", "$u_p$"), ("c", "$u_c$")):
+        y = rows[key]
+        _wire(ax, [(xc + w / 2, y), (8.75, y)])
+        T.append(_label(ax, (8.2, y + 0.04), name))
+    _wire(ax, [(9.25, 3.5), (10.0, 3.5)])
+    T.append(_label(ax, (9.62, 3.54), "$T_m$"))
+    # the acceleration loop: top accelerometer, conditioning, less the set-point's acceleration
+    T.append(_box(ax, (7.9, 6.45), 1.9, 0.6, "$H_c(s)$ conditioning", color=blue))
+    _wire(ax, [(11.0, 4.35), (11.0, 6.45), (8.85, 6.45)])
+    T.append(_label(ax, (11.08, 5.2), "$a_{top}$", ha="left", va="center"))
+    _wire(ax, [(6.95, 6.45), (4.0, 6.45), (4.0, rows["a"] + 0.17)])
+    T.append(_sum(ax, (4.0, rows["a"])))
+    _wire(ax, [(4.17, rows["a"]), (xc - w / 2, rows["a"])])
+    T.append(_box(ax, (2.3, rows["a"]), 1.7, 0.7, "$H_c(s)\\,s^2$", color=purple, fs=9.5))
+    _wire(ax, [(3.15, rows["a"]), (3.83, rows["a"])])
+    T.append(_label(ax, (3.7, rows["a"] - 0.34), "−", fs=11))
+    T.append(_label(ax, (4.08, rows["a"] + 0.22), "+", ha="left", fs=9))
+    # the set-point and its branches
+    _wire(ax, [(0.15, rows["p"]), (1.23, rows["p"])])
+    T.append(_label(ax, (0.2, rows["p"] + 0.05), "$x_{ref}$", ha="left"))
+    _wire(ax, [(0.6, rows["p"]), (0.6, rows["a"]), (1.45, rows["a"])])
+    _wire(ax, [(0.6, rows["ff"]), (xc - w / 2, rows["ff"])])
+    ax.plot([0.6], [rows["p"]], marker="o", ms=3.5, color="#404040")
+    ax.plot([0.6], [rows["ff"]], marker="o", ms=3.5, color="#404040")
+    T.append(_sum(ax, (1.4, rows["p"])))
+    _wire(ax, [(1.57, rows["p"]), (xc - w / 2, rows["p"])])
+    T.append(_label(ax, (3.2, rows["p"] + 0.04), "$e$"))
+    # the motor encoder: position loop and speed
+    _wire(ax, [(12.0, 3.5), (12.35, 3.5), (12.35, 0.45), (1.4, 0.45), (1.4, rows["p"] - 0.17)])
+    T.append(_label(ax, (12.4, 2.0), "$x_m$\nmotor\nencoder", ha="left", va="center"))
+    T.append(_label(ax, (1.5, rows["p"] - 0.45), "−", ha="left", fs=11))
+    ax.plot([3.1], [0.45], marker="o", ms=3.5, color="#404040")
+    T.append(_box(ax, (3.1, rows["c"]), 2.0, 0.75, "difference, low-pass\n$\\omega_v / (s + \\omega_v)$",
+                  color=orange))
+    _wire(ax, [(3.1, 0.45), (3.1, rows["c"] - 0.375)])
+    _wire(ax, [(4.1, rows["c"]), (xc - w / 2, rows["c"])])
+    T.append(_label(ax, (4.58, rows["c"] + 0.04), "$\\omega_f$"))
+    T.append(_label(ax, (xc, rows["c"] - 0.75), "(below 0.5 rad/s the set-point's speed)", fs=8, style="italic"))
+    # the lower base
+    _wire(ax, [(11.0, 1.55), (11.0, 2.65)])
+    T.append(_label(ax, (11.0, 1.5), "$a_b$, lower base", va="top"))
+    return PlotHandle(fig, (ax,), (), tuple(T))
+
+
+def plot_circle(runs: Mapping[str, tuple], axes=None, t0: float = 3.0) -> PlotHandle:
+    """The circle in the xz plane: for each case (label -> (run_x, run_z)) the path after
+    ``t0`` with the set-point (left) and the radial error below 2 Hz against time (right).
+
+    Returns a PlotHandle with ``axes`` = (path, error) and ``lines`` = (set-point, then each
+    case's path), then each case's error line."""
+    from .campaign import tracking_error_m
+
+    if not runs:
+        raise ValueError("plot_circle: no runs to draw")
+    if axes is None:
+        fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.6), gridspec_kw=dict(width_ratios=[1.0, 1.5]))
+    fig = axes[0].figure
+    first = next(iter(runs.values()))
+    m = first[0].time >= t0
+    lines = axes[0].plot(1e3 * first[0].x_ref[m], 1e3 * first[1].x_ref[m], color=COLORS["reference"],
+                         ls=":", lw=2.0, label="set-point")
+    err_lines = []
+    for i, (label, (rx, rz)) in enumerate(runs.items()):
+        col = [COLORS["nominal"], COLORS["extended"], "#009E73", "#E69F00"][i % 4]
+        mm = rx.time >= t0
+        lines += axes[0].plot(1e3 * rx.x_encoder[mm], 1e3 * rz.x_encoder[mm], color=col, lw=1.0, label=label)
+        ex, ez = tracking_error_m(rx), tracking_error_m(rz)
+        err_lines += axes[1].plot(rx.time, 1e3 * np.hypot(ex, ez), color=col, lw=1.3, label=label)
+    axes[0].set_aspect("equal")
+    axes[0].set_xlabel("x [mm]")
+    axes[0].set_ylabel("z [mm]")
+    axes[0].legend(loc="center", fontsize=8.5)
+    axes[1].axvspan(0, t0, color="#eeeeee", lw=0, zorder=0)
+    axes[1].set_xlabel("time t [s]")
+    axes[1].set_ylabel("error below 2 Hz, |(e_x, e_z)| [mm]")
+    axes[1].set_xlim(0, first[0].time[-1])
+    axes[1].set_ylim(bottom=0)
+    axes[1].legend(loc="upper right")
+    return PlotHandle(fig, tuple(axes), tuple(lines + err_lines))
+
+
+def plot_position_loop(position_Hz: float = 2.0, damping: float = 1.1, mu_Nm_per_m_s2: float = 0.28,
+                       name: str = "x") -> PlotHandle:
+    """The figure of the chapter's widget: for a position loop at ``position_Hz`` with
+    ``damping`` and the regulator gain ``mu``, the transmissibility of the design model with
+    the position loop alone and with both loops (left), and the poles near the origin (right)."""
+    base = paper_design(name)
+    d = base.with_(position_Hz=max(float(position_Hz), 0.05), position_damping=max(float(damping), 0.05),
+                   mu_Nm_per_m_s2=max(float(mu_Nm_per_m_s2), 0.0))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    f = np.geomspace(0.3, 100.0, 500)
+    lines = []
+    for label, dd, col, ls in (("paper's design, both loops", base, COLORS["reference"], ":"),
+                               ("position loop alone", d, COLORS["approximate"], "--"),
+                               ("both loops", d, COLORS["nominal"], "-")):
+        cl = closed_loop(dd, acceleration_loop=(label != "position loop alone"))
+        lines += a1.plot(f, 20 * np.log10(np.abs(frequency_response(cl, "a_top", "a_b", f))), color=col, ls=ls,
+                         label=label)
+    _band(a1)
+    _log_frequency(a1, (0.3, 100.0))
+    a1.set_xlabel("frequency f [Hz]")
+    a1.set_ylabel("|a_top / a_b| [dB]")
+    a1.legend(loc="lower left")
+    a1.set_title(f"position loop {d.position_Hz:g} Hz, damping {d.position_damping:g}, mu {d.mu_Nm_per_m_s2:g}")
+    h = plot_position_poles(d, ax=a2, f_max_Hz=max(5.0, 2.5 * d.position_Hz))
+    return PlotHandle(fig, (a1, a2), tuple(lines) + h.lines)
