@@ -41,6 +41,7 @@ __all__ = [
     "speed_filter",
     "setpoint_response",
     "quasi_static_error",
+    "friction_disturbance_error",
     "COMPENSATION_SPEEDS",
     "simulate",
     "describing_gain",
@@ -50,6 +51,7 @@ __all__ = [
     "hold_reference",
     "error_stats",
     "plot_speed_filter",
+    "plot_compensation_near_zero",
     "plot_belt_damping",
     "plot_position_transmissibility",
     "plot_position_poles",
@@ -275,6 +277,28 @@ def quasi_static_error(d: VibrationDesign, x_ref: Callable, t, share: float = 0.
     return -(1.0 - share) * friction_torque(w, fr) / k
 
 
+def friction_disturbance_error(d: VibrationDesign, x_ref: Callable, t, share: float = 0.0,
+                               friction: Friction | None = None) -> np.ndarray:
+    """The tracking error [m] the linear design model predicts when the uncompensated friction
+    (1 - share) T_f, evaluated at the set-point's speed, acts as a known disturbance torque:
+    the response of ``closed_loop(d)`` from T_ext to x_m to -(1 - share) T_f(x_ref'/r),
+    simulated by python-control on the grid ``t`` (uniform, starting at rest).  With the
+    set-point fed forward exactly, that is the whole error of a linear axis; what it misses is
+    the friction at the axis's own speed -- sticking at the reversals."""
+    d = _check_design(d, "friction_disturbance_error")
+    tt = np.asarray(t, dtype=float)
+    if tt.ndim != 1 or tt.size < 3 or not np.all(np.diff(tt) > 0):
+        raise ValueError("friction_disturbance_error: t must be an increasing 1-D grid of at least 3 times")
+    p = d.axis
+    dl = 1e-4
+    w = (np.asarray(x_ref(tt + dl)) - np.asarray(x_ref(tt - dl))) / (2 * dl) / p.r_m_per_rad
+    fr = p.friction if friction is None else friction
+    u = -(1.0 - share) * friction_torque(w, fr)
+    cl = closed_loop(d)
+    G = cl[cl.output_labels.index("x_m"), cl.input_labels.index("T_ext")]
+    return np.asarray(ct.forced_response(G, T=tt, U=u).outputs).ravel()
+
+
 #: The speed the compensation reads, as the virtual platform's ``reference_fallback_rad_per_s``:
 #: the filtered encoder speed only; the set-point's speed where the encoder's is below 0.5 rad/s
 #: (the virtual platform's default); the set-point's speed only (a pure feedforward).
@@ -282,12 +306,14 @@ COMPENSATION_SPEEDS = {"measured": 0.0, "blended": 0.5, "set-point": math.inf}
 
 
 def simulate(name: str = "x", duration_s: float = 8.0, x_ref: Callable | None = None, base: Callable | None = None,
-             share: float = 1.0, speed: str = "blended", seed: int = 1, design: VibrationDesign | None = None,
-             compensation: Callable | None = None):
-    """One run of the virtual platform's axis ``name`` under the paper's design with ``share``
-    times the identified friction compensation (:func:`rigtools.platform.campaign.compensation_for`;
-    0: none at all) read at the speed ``speed`` (a key of :data:`COMPENSATION_SPEEDS`), or under
-    ``compensation`` if given."""
+             share: float | None = 1.0, speed: str = "blended", seed: int = 1, design: VibrationDesign | None = None,
+             friction: Friction | None = None):
+    """One run of the virtual platform's axis ``name`` under the paper's design (or ``design``).
+
+    ``share`` times the identified friction compensation
+    (:func:`rigtools.platform.campaign.compensation_for`; 0: none at all; None: only the design's
+    linear viscous compensation) read at the speed ``speed`` (a key of
+    :data:`COMPENSATION_SPEEDS`); ``friction`` replaces the axis's friction law in the hardware."""
     from ..virtual_rig.platform import PlatformHardware, VirtualPlatformAxis
     from .campaign import compensation_for
     from .parameters import axis
@@ -295,8 +321,8 @@ def simulate(name: str = "x", duration_s: float = 8.0, x_ref: Callable | None = 
     if speed not in COMPENSATION_SPEEDS:
         raise ValueError(f"simulate: speed must be one of {list(COMPENSATION_SPEEDS)}, got {speed!r}")
     d = paper_design(name) if design is None else design
-    comp = compensation if compensation is not None else compensation_for(name, share=share)
-    sim = VirtualPlatformAxis(PlatformHardware(axis(name)), d, comp, seed=seed,
+    comp = None if share is None else compensation_for(name, share=share)
+    sim = VirtualPlatformAxis(PlatformHardware(axis(name), friction=friction), d, comp, seed=seed,
                               reference_fallback_rad_per_s=COMPENSATION_SPEEDS[speed])
     return sim.run(duration_s, base=base, x_ref=x_ref)
 
@@ -437,6 +463,50 @@ def plot_speed_filter(f_v_Hz=(5.0, 10.0, 20.0), axes=None, f_range=(0.3, 100.0))
     return PlotHandle(fig, tuple(axes), tuple(lags + res))
 
 
+def plot_compensation_near_zero(friction: Friction, v_band_rad_per_s: float = 0.5,
+                                dead_band_rad_per_s: float = 0.25, v_max: float = 3.0, ax=None) -> PlotHandle:
+    """The friction law near zero speed and two compensations of it: the ramp through zero of
+    :func:`rigtools.platform.friction.compensation_torque` (band +-``v_band``) and the dead band
+    of :func:`rigtools.platform.campaign.compensation_for` (zero below ``dead_band``, full from
+    twice it).
+
+    Returns a PlotHandle with ``lines`` = (law positive, law negative, ramp, dead band)."""
+    from .campaign import compensation_for
+    from .friction import compensation_torque
+
+    if not (v_band_rad_per_s > 0 and dead_band_rad_per_s > 0 and v_max > 2 * dead_band_rad_per_s):
+        raise ValueError("plot_compensation_near_zero: the bands must be positive and below v_max / 2")
+    fig, ax = _new(ax)
+    lines = []
+    for sign in (1, -1):
+        vv = sign * np.concatenate([[1e-9], np.linspace(1e-3, v_max, 300)])
+        lines += ax.plot(vv, friction_torque(vv, friction), color=COLORS["extended"], lw=2.4,
+                         label="friction law (Ch. 10)" if sign > 0 else "_nolegend_")
+    vv = np.linspace(-v_max, v_max, 1201)
+    # one speed at a time, as the 1 kHz controller calls it (the scalar path of compensation_torque)
+    ramp = [compensation_torque(float(v), friction, v_band_rad_per_s=v_band_rad_per_s) for v in vv]
+    lines += ax.plot(vv, ramp,
+                     color=COLORS["approximate"], ls="--", label=f"ramp through zero, ±{v_band_rad_per_s:g} rad/s")
+    name = next((k for k, q in _axes_by_friction().items() if q == friction), None)
+    if name is None:
+        raise ValueError("plot_compensation_near_zero: the dead band is drawn for an axis's own friction law")
+    comp = compensation_for(name, dead_band_rad_per_s=dead_band_rad_per_s)
+    lines += ax.plot(vv, [comp(v) for v in vv], color=COLORS["nominal"],
+                     label=f"dead band ±{dead_band_rad_per_s:g} rad/s (used)")
+    ax.axhline(0.0, color="#808080", lw=0.8)
+    ax.axvline(0.0, color="#808080", lw=0.8)
+    ax.set_xlim(-v_max, v_max)
+    ax.set_xlabel("speed the compensation reads [rad/s]")
+    ax.set_ylabel("torque [N m]")
+    ax.legend(loc="upper left")
+    return PlotHandle(fig, (ax,), tuple(lines))
+
+
+def _axes_by_friction():
+    from .parameters import AXES
+    return {k: q.friction for k, q in AXES.items()}
+
+
 def plot_belt_damping(designs: Mapping[str, VibrationDesign], f_v_Hz=None, ax=None) -> PlotHandle:
     """Damping ratio of the belt mode against the corner of the compensation's speed filter,
     for each design (position loop closed, acceleration loop open): the closed loop's pole
@@ -563,14 +633,14 @@ def plot_setpoint_response(d: VibrationDesign, ax=None, f_range=(0.05, 20.0)) ->
 
 
 def plot_slow_move(runs: Mapping[str, object], axes=None, t_range=None,
-                   quasi_static: Mapping[str, np.ndarray] | None = None) -> PlotHandle:
+                   predicted: Mapping[str, np.ndarray] | None = None) -> PlotHandle:
     """The slow position move on the virtual platform, one run per label: the tracking error
     (encoder less set-point, top) and the friction torque at the screw (bottom) against time;
-    ``quasi_static`` maps labels to the quasi-static error [m] (:func:`quasi_static_error`) at
-    the runs' times, drawn dashed in the run's colour.
+    ``predicted`` maps labels to a model's error [m] at the runs' times (e.g.
+    :func:`friction_disturbance_error`), drawn dashed in the run's colour.
 
     Returns a PlotHandle with ``axes`` = (error, friction) and ``lines`` = the error lines,
-    the friction lines, then the quasi-static lines."""
+    the friction lines, then the predicted lines."""
     if not runs:
         raise ValueError("plot_slow_move: no runs to draw")
     if axes is None:
@@ -583,7 +653,7 @@ def plot_slow_move(runs: Mapping[str, object], axes=None, t_range=None,
         el += axes[0].plot(run.time, 1e3 * (run.x_encoder - run.x_ref), color=col, lw=1.3, label=label)
         fl += axes[1].plot(run.time, run.friction, color=col, lw=0.9)
     ql = []
-    for label, e in (quasi_static or {}).items():
+    for label, e in (predicted or {}).items():
         col = _CYCLE[list(runs).index(label) % len(_CYCLE)]
         run = runs[label]
         ql += axes[0].plot(run.time, 1e3 * np.asarray(e), color=col, ls="--", lw=1.0)
@@ -609,14 +679,18 @@ def plot_limit_cycle(runs: Mapping[str, object], predictions: Mapping[str, Limit
     for i, (label, run) in enumerate(runs.items()):
         lines += ax.plot(run.time, 1e3 * (run.x_encoder - run.x_ref), color=_CYCLE[i % len(_CYCLE)], lw=1.2,
                          label=label)
+    t_end = max(float(run.time[-1]) for run in runs.values()) if runs else 1.0
     for i, (label, lc) in enumerate((predictions or {}).items()):
         col = _CYCLE[(list(runs).index(label) if label in runs else i) % len(_CYCLE)]
         for sign in (1, -1):
-            lines += ax.plot(ax.get_xlim(), [sign * 1e3 * lc.amplitude_m] * 2, color=col, ls=":", lw=1.4)
+            lines += ax.plot([0.0, t_end], [sign * 1e3 * lc.amplitude_m] * 2, color=col, ls=":", lw=1.4,
+                             label=(f"describing function, share {lc.share:g}: ±{1e3 * lc.amplitude_m:.1f} mm"
+                                    if sign > 0 else "_nolegend_"))
     ax.axhline(0.0, color="#808080", lw=0.8)
+    ax.set_xlim(0.0, t_end)
     ax.set_xlabel("time t [s]")
     ax.set_ylabel("error x_m - x_ref [mm]")
-    ax.legend(loc="lower left", ncol=len(runs))
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, fontsize=8.5)
     return PlotHandle(fig, (ax,), tuple(lines))
 
 
