@@ -44,10 +44,17 @@ import math
 from dataclasses import dataclass, field, replace
 
 __all__ = ["Friction", "AxisParameters", "LIMITS", "AXES", "axis", "parameter_table",
-           "SAMPLE_RATE_HZ", "GRAVITY"]
+           "SAMPLE_RATE_HZ", "GRAVITY", "BALANCE_BORE_M", "BALANCE_CYLINDERS", "BALANCE_DEAD_LENGTH_M"]
 
 GRAVITY = 9.81
 SAMPLE_RATE_HZ = 1000.0
+
+#: The pneumatic gravity balance of z (Chapter 9, :mod:`rigtools.platform.pneumatic`): two
+#: cylinders of 32 mm bore with 10 mm of dead gas length each, on a tank sized for the
+#: balance stiffness of ``AXES["z"]``.
+BALANCE_BORE_M = 0.032
+BALANCE_CYLINDERS = 2
+BALANCE_DEAD_LENGTH_M = 0.010
 
 
 @dataclass(frozen=True)

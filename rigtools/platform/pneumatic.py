@@ -47,7 +47,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameters import GRAVITY, AxisParameters
+from .parameters import (BALANCE_BORE_M, BALANCE_CYLINDERS, BALANCE_DEAD_LENGTH_M, GRAVITY,
+                         AxisParameters)
 
 __all__ = ["ATMOSPHERIC_PRESSURE_PA", "ADIABATIC_EXPONENT", "ISOTHERMAL_EXPONENT", "BORE_M",
            "CYLINDERS", "DEAD_LENGTH_M", "PneumaticBalance", "balance_pressure_Pa",
@@ -56,9 +57,9 @@ __all__ = ["ATMOSPHERIC_PRESSURE_PA", "ADIABATIC_EXPONENT", "ISOTHERMAL_EXPONENT
 ATMOSPHERIC_PRESSURE_PA = 101_325.0
 ADIABATIC_EXPONENT = 1.4    # air, fast cycles: no heat exchanged
 ISOTHERMAL_EXPONENT = 1.0   # slow moves: the walls keep the temperature
-BORE_M = 0.032              # the book's choice, see the module docstring
-CYLINDERS = 2
-DEAD_LENGTH_M = 0.010
+BORE_M = BALANCE_BORE_M     # the book's choice, see the module docstring (kept in parameters.py)
+CYLINDERS = BALANCE_CYLINDERS
+DEAD_LENGTH_M = BALANCE_DEAD_LENGTH_M
 
 
 def _positive(value, name: str, caller: str) -> float:
