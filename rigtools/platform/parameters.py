@@ -36,7 +36,8 @@ Choices (Part II, Chapter "The platform and its axis model"):
   (AC coupling) and a 2nd-order 60 Hz Butterworth anti-alias low-pass.
 * **Controller**: pole 2 Hz, zero 20 Hz (the paper's), notch at the belt
   frequency, sampled at 1 kHz, 16-bit converters; the regulator gain is not in
-  the paper and is chosen so that test 1 attenuates 4x at 5 Hz.
+  the paper: it is the one at which the virtual platform attenuates test 3's
+  5 Hz by 4, the paper's result (``vibration.PAPER_MU``).
 """
 from __future__ import annotations
 
