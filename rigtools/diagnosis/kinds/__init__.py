@@ -4,7 +4,8 @@ from .mount import Mount
 from .shaker_frame import ShakerFrame
 from .servo import Servo
 from .axis_friction import AxisFriction
+from .isolation import Isolation
 
-KINDS = {k.name: k for k in (ShakerStroke(), Mount(), ShakerFrame(), Servo(), AxisFriction(),)}
+KINDS = {k.name: k for k in (ShakerStroke(), Mount(), ShakerFrame(), Servo(), AxisFriction(), Isolation(),)}
 
-__all__ = ["KINDS", "ShakerStroke", "Mount", "ShakerFrame", "Servo", "AxisFriction"]
+__all__ = ["KINDS", "ShakerStroke", "Mount", "ShakerFrame", "Servo", "AxisFriction", "Isolation"]

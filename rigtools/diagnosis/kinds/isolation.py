@@ -1,0 +1,821 @@
+"""Experiment kind ``isolation``: the platform's upper-base acceleration under the vibration loop.
+
+The record holds the two accelerometers of one axis, sampled at the
+controller's rate through their signal conditioning: ``base [m/s^2]`` on the
+lower base and ``top [m/s^2]`` on the upper base, whose reading the vibration
+loop feeds back (paper eq. 11-12).  It must say which axis and which controller
+it was taken with, in two metadata keys:
+
+* ``# axis: x`` (``x``, ``y`` or ``z``: :func:`rigtools.platform.parameters.axis`);
+* ``# design: paper`` (``paper`` or ``improved``:
+  :func:`rigtools.platform.vibration.paper_design`, ``improved_design``).
+
+There is no default: a record without them is refused, naming the key.
+
+Nominal model: the closed-loop design model of the axis, run as the design's
+digital controller runs it.  The continuous part is the lead's
+``closed_loop(d, acceleration_loop=False)`` -- the two-inertia axis with the
+position loop and the viscous compensation closed, inputs a_b and T_ext --
+followed by the top accelerometer's conditioning H_c; the acceleration
+regulator R N of (12) is the design's Tustin filter at the record's rate; the
+torque it computes from sample k is held from sample k + 1 (one sample of
+latency, the design's).  Both channels pass the same conditioning, and
+everything between them is linear, so the conditioning of the base channel
+moves onto the torque path: with b the base reading,
+
+    top = E P_a b + H_c E P_T T_ext,    T_ext = -g R N (fed back reading),
+
+exact for the sampled loop (P_a, P_T: base and torque to upper-base
+acceleration with the position loop closed; E = 1 in the nominal model).  The
+base reading between samples is interpolated linearly (first-order hold: it
+has passed a 60 Hz anti-alias filter), the torque is held.  The nominal model
+has two free parameters that every real record needs:
+
+* ``loop_gain_ratio``: the acceleration loop's gain over the design's (the
+  drive's torque constant, the feedback accelerometer's sensitivity and the
+  regulator gain are never exactly as designed);
+* ``top_gain``: the top channel's sensitivity over the base channel's (two
+  accelerometers are never calibrated alike).
+
+A constant offset of the top channel (converter offset) is estimated with
+``top_gain``, by linear least squares inside every evaluation.  The first
+``SETTLE_S`` of the record are left out of the fit: the model starts at rest
+and a record may not.
+
+Causes, each an extension of this loop in the physics of the axis:
+
+* ``resonance`` (``f_Hz``, ``zeta``): a mode between the axis and the top
+  accelerometer (a flexible upper base or sensor mount): the sensor reads
+  E a_top with E(s) = (2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2), the
+  absolute transmissibility of a base-excited mode; both the loop and the
+  record see it.
+* ``time-delay`` (``delay_s``): latency beyond the design's one sample
+  (computation, a converter), in the loop only: the record is sampled before
+  it.  Fractions of a sample are held exactly (the interval's two parts).
+* ``command-saturation`` (no contract parameter; the fitted limit is reported
+  as ``limit_Nm`` in the extended model's parameters and in the evidence): the
+  total torque command (acceleration loop, position loop, compensation) is
+  clipped at +-limit, simulated sample by sample at the record's rate.  A
+  limit that high or higher than the model's peak command is no effect.
+* ``sensor-filter`` (``fc_Hz``): an extra low-pass in the top channel's
+  conditioning, of the anti-alias filter's kind (2nd-order Butterworth): it
+  delays the fed-back reading (the loop) and filters the recorded one.
+
+Judgement (:class:`~rigtools.diagnosis.engine.TimeSeriesKind`): every model is
+fitted on the first two thirds by simulation from the base reading and judged
+by its simulation over the whole record, on the last third.
+
+Refusals: records shorter than ``MIN_DURATION_S`` or ``MIN_SAMPLES``, sampled
+outside ``MIN_RATE_HZ``..``MAX_RATE_HZ``, without the ``axis``/``design`` keys,
+or whose base does not excite the loop's band (then ``loop_gain_ratio``
+cannot be identified); a cause is not tried where the base cannot show it (a
+resonance far above the excited band, a limit below what any drive would
+have).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+from scipy import signal
+from scipy.linalg import expm
+from scipy.optimize import least_squares
+
+from ...platform.parameters import AxisParameters, axis as platform_axis
+from ...platform.axis_model import base_excited_plant
+from ...platform.vibration import (Conditioning, VibrationDesign, acceleration_controller, closed_loop, conditioning,
+                                   improved_design, paper_design, position_gains)
+from ...records import Record
+from ..engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind
+
+__all__ = ["Isolation", "IsolationLoop", "DESIGNS", "design_for", "LoopCauses"]
+
+TAU = 2 * math.pi
+
+#: The designs a record may name in its ``design`` key.
+DESIGNS = {"paper": paper_design, "improved": improved_design}
+
+MIN_DURATION_S = 3.0
+MIN_SAMPLES = 600
+MIN_RATE_HZ = 400.0
+MAX_RATE_HZ = 5000.0
+SETTLE_S = 0.25
+#: fewest times the base reading's rms (above 0.5 Hz) exceeds its own noise floor
+MIN_BASE_SNR = 20.0
+#: a drive is never limited below this fraction of the axis's rated torque
+MIN_LIMIT_FRACTION = 0.005
+#: a resonance is sought up to this many times the top of the excited band
+RESONANCE_REACH = 6.0
+#: the dynamic causes need the base to excite a band spanning at least this ratio
+MIN_BAND_RATIO = 1.5
+
+_ORDER = ("resonance", "sensor-filter", "time-delay", "command-saturation")
+_PARAMS = {"resonance": ("f_Hz", "zeta"), "sensor-filter": ("fc_Hz",), "time-delay": ("delay_s",),
+           "command-saturation": ("limit_Nm",)}
+
+
+def design_for(axis_name: str, design_name: str) -> VibrationDesign:
+    """The controller ``design_name`` ('paper' or 'improved') of axis ``axis_name``."""
+    if design_name not in DESIGNS:
+        raise ValueError(f"unknown design {design_name!r}; known: {', '.join(DESIGNS)}")
+    platform_axis(axis_name)  # ValueError naming the axes
+    return DESIGNS[design_name](axis_name)
+
+
+# --------------------------------------------------------------------------------------------
+# the sampled loop
+
+
+@dataclass(frozen=True)
+class LoopCauses:
+    """The causes' parameters in SI (None / 0: absent)."""
+
+    f_Hz: float | None = None
+    zeta: float = 0.05
+    fc_Hz: float | None = None
+    delay_s: float = 0.0
+    limit_Nm: float | None = None
+
+
+def _ss(sys):
+    sys = ct.ss(sys)
+    return tuple(np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+
+
+def _series(first, second):
+    """State-space of ``second`` after ``first`` (SISO blocks as (A, B, C, D))."""
+    A1, B1, C1, D1 = first
+    A2, B2, C2, D2 = second
+    n1, n2 = A1.shape[0], A2.shape[0]
+    A = np.block([[A1, np.zeros((n1, n2))], [B2 @ C1, A2]])
+    B = np.vstack([B1, B2 @ D1])
+    C = np.hstack([D2 @ C1, C2])
+    return A, B, C, D2 @ D1
+
+
+def _mode(f_Hz, zeta):
+    w = TAU * f_Hz
+    return _ss(ct.tf([2 * zeta * w, w * w], [1.0, 2 * zeta * w, w * w]))
+
+
+def _butterworth(fc_Hz):
+    w = TAU * fc_Hz
+    return _ss(ct.tf([w * w], [1.0, math.sqrt(2.0) * w, w * w]))
+
+
+def _hold_integrals(A, B, h):
+    """(Phi, int_0^h e^{As} ds B, int_0^h e^{As} (h - s)/h ds B) by one matrix exponential."""
+    n, m = A.shape[0], B.shape[1]
+    M = np.zeros((n + 2 * m, n + 2 * m))
+    M[:n, :n] = A * h
+    M[:n, n:n + m] = B * h
+    M[n:n + m, n + m:] = np.eye(m)
+    E = expm(M)
+    return E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
+
+
+def _discrete_tf(num, den, dt):
+    """A SISO discrete block (A, B, C, D) from polynomials in z."""
+    return _ss(ct.tf(num, den, dt))
+
+
+def base_acceleration(b, dt: float, cond: Conditioning, leak_Hz: float = 0.01) -> np.ndarray:
+    """The lower base's acceleration from its conditioned reading ``b``: H_c undone.
+
+    The anti-alias low-pass is undone by its denominator polynomial applied as central
+    differences (exact to (w dt)^2 / 6 in the band; no gain at the Nyquist frequency), the
+    AC coupling by a leaky integration, (s + w_h) / (s + w_leak), whose corner ``leak_Hz``
+    keeps a converter offset from running away.
+    """
+    b = np.asarray(b, dtype=float)
+    a = b
+    if cond.lowpass_Hz:
+        wl = TAU * cond.lowpass_Hz
+        _, poly = signal.butter(cond.lowpass_order, wl, analog=True)
+        poly = np.asarray(poly) / poly[-1]           # a(s) / a(0): coefficients of s^n .. s^0
+        terms, deriv = poly[-1] * b, b
+        for c in poly[-2::-1]:
+            deriv = np.gradient(deriv, dt)
+            terms = terms + c * deriv
+        a = terms
+    if cond.highpass_Hz:
+        wh, we = TAU * cond.highpass_Hz, TAU * leak_Hz
+        num, den = signal.bilinear([1.0, wh], [1.0, we], fs=1.0 / dt)
+        a = signal.lfilter(num, den, a)
+    return a
+
+
+class IsolationLoop:
+    """The design's digital loop of one axis at step ``dt``, with any of the kind's causes.
+
+    The axis (``base_excited_plant``) and the top accelerometer's conditioning are
+    continuous and sampled exactly (the torque held, the base acceleration interpolated
+    linearly); the controller is the design's, digital at the record's rate:
+
+    * the regulator and notch, ``acceleration_controller(d, with_conditioning=False)`` by
+      Tustin with the notch pre-warped (:func:`~rigtools.platform.vibration.discrete_controller`);
+    * the position PD of ``position_gains`` on the encoder, its derivative a backward
+      difference through the design's first-order filter (pole matched), its integral (if
+      any) a running sum;
+    * the viscous compensation ``c v_m / r`` on the encoder speed (a backward difference
+      through the compensation filter), the base feedforward on the base reading;
+    * the sum held from one controller sample later (``latency_s``), clipped if a limit is given.
+
+    The structure is checked against the design model ``closed_loop(d)`` (continuous) at
+    low frequency when the loop is built.
+    """
+
+    def __init__(self, design: VibrationDesign, dt: float):
+        self.design = d = design
+        self.dt = float(dt)
+        p = d.axis
+        plant = base_excited_plant(p)
+        A, B, C, D = _ss(plant)
+        # inputs [T_m, a_b]; outputs [a_top, x, v, x_m, v_m]: keep a_top, x_m and v
+        self._plant = (A, B, C[[0, 3, 2]], D[[0, 3, 2]])
+        if np.any(np.abs(D[[2, 3]]) > 0):
+            raise RuntimeError("IsolationLoop: the encoder is expected to have no feedthrough")
+        self._cond = _ss(conditioning(d.conditioning))
+        if abs(float(self._cond[3][0, 0])) > 1e-12:
+            raise RuntimeError("IsolationLoop: the conditioning must be strictly proper (an anti-alias low-pass)")
+        self.latency_s = 1.0 / d.sample_rate_Hz
+        self._blocks = self._controller_blocks(d, self.dt)
+
+    @staticmethod
+    def _controller_blocks(d: VibrationDesign, dt: float):
+        """[(block, input, sign, scaled by the loop gain)]: the digital controller's parts."""
+        p = d.axis
+        r = p.r_m_per_rad
+        blocks = []
+        reg = ct.ss(acceleration_controller(d, with_conditioning=False))
+        if d.notch_Hz:
+            reg = ct.c2d(reg, dt, method="tustin", prewarp_frequency=TAU * d.notch_Hz)
+        else:
+            reg = ct.c2d(reg, dt, method="tustin")
+        blocks.append((_ss(reg), "top", -1.0, True))
+        kp, kd = position_gains(d)
+        a_d = math.exp(-TAU * d.derivative_filter_Hz * dt)
+        blocks.append(((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[kp]])), "encoder", -1.0, False))
+        blocks.append((_discrete_tf([kd * (1 - a_d) / dt, -kd * (1 - a_d) / dt], [1.0, -a_d], dt),
+                       "encoder", -1.0, False))
+        if d.position_integral_Hz:
+            ki = kp * TAU * d.position_integral_Hz * dt
+            blocks.append((_discrete_tf([ki, 0.0], [1.0, -1.0], dt), "encoder", -1.0, False))
+        if d.viscous_compensation:
+            a_v = math.exp(-TAU * d.compensation_filter_Hz * dt)
+            k = d.viscous_compensation * p.c_Nms / r
+            blocks.append((_discrete_tf([k * (1 - a_v) / dt, -k * (1 - a_v) / dt], [1.0, -a_v], dt),
+                           "encoder", 1.0, False))
+            if d.predicted_speed:
+                wv = TAU * d.compensation_filter_Hz
+                blocks.append((_discrete_tf([k * (1 - a_v) / wv, 0.0], [1.0, -a_v], dt), "base", -1.0, False))
+        if d.feedforward:
+            jrot = p.J_total_kgm2 - p.moving_mass_kg * r ** 2
+            kf = d.feedforward * jrot / r
+            blocks.append(((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[kf]])), "base", -1.0, False))
+        return blocks
+
+    # -- the linear closed loop as one sampled system ----------------------------------------
+
+    def matrices(self, g: float, causes: LoopCauses):
+        """The sampled closed loop, state X:
+
+        ``X[k+1] = A X + B0 a[k] + B1 a[k+1] + Bb b[k] + Bw w[k]``,
+        ``[top, u, v][k] = C X + Db b[k]``,
+
+        with a the base acceleration (interpolated linearly between samples), b the base
+        reading (feedforward), u the torque command, w its clipped excess and v the axis's
+        travel speed relative to the lower base."""
+        h = self.dt
+        Ap, Bp, Cp, Dp = self._plant
+        n_p = Ap.shape[0]
+        E = None
+        if causes.f_Hz:
+            E = _mode(causes.f_Hz, causes.zeta)
+        if causes.fc_Hz:
+            E = _butterworth(causes.fc_Hz) if E is None else _series(E, _butterworth(causes.fc_Hz))
+        # continuous part: plant, E on a_top, then H_c: inputs [T, a], outputs [s, x_m]
+        sensor = self._cond if E is None else _series(E, self._cond)
+        As, Bs, Cs, Ds = sensor
+        n_s = As.shape[0]
+        n = n_p + n_s
+        A = np.zeros((n, n))
+        A[:n_p, :n_p] = Ap
+        A[n_p:, :n_p] = Bs @ Cp[[0]]
+        A[n_p:, n_p:] = As
+        B = np.zeros((n, 2))
+        B[:n_p] = Bp
+        B[n_p:] = Bs @ Dp[[0]]
+        c_top = np.concatenate([Ds[0, 0] * Cp[0], Cs[0]])
+        c_enc = np.concatenate([Cp[1], np.zeros(n_s)])
+        c_speed = np.concatenate([Cp[2], np.zeros(n_s)])
+        if abs(Ds[0, 0] * Dp[0, 0]) + abs(Ds[0, 0] * Dp[0, 1]) > 0:
+            raise RuntimeError("IsolationLoop: the top reading must not pass the torque or base directly")
+        # delay from the command to the torque: the design's latency and the cause's
+        total = (self.latency_s + causes.delay_s) / h
+        m = int(math.floor(total + 1e-9))
+        frac = total - m
+        if frac < 1e-6:
+            frac = 0.0
+        Phi, G_full, G_ramp = _hold_integrals(A, B, h)
+        Ga0 = G_full[:, 1] - G_ramp[:, 1]
+        Ga1 = G_ramp[:, 1]
+        if frac:
+            _, G_part, _ = _hold_integrals(A, B[:, [0]], (1.0 - frac) * h)
+            Gt_new, Gt_old = G_part[:, 0], G_full[:, 0] - G_part[:, 0]
+        else:
+            Gt_new, Gt_old = G_full[:, 0], np.zeros(n)
+        # controller: one state block per part
+        n_k = sum(blk[0].shape[0] for blk, *_ in self._blocks)
+        n_d = max(m + (1 if frac else 0), 0)
+        N = n + n_k + n_d
+        Acl = np.zeros((N, N))
+        B0, B1, Bb, Bw = (np.zeros(N) for _ in range(4))
+        cu = np.zeros(N)   # command u = cu X + du b
+        du = 0.0
+        Acl[:n, :n] = Phi
+        B0[:n], B1[:n] = Ga0, Ga1
+        i = n
+        for (Ak, Bk, Ck, Dk), source, sign, scaled in self._blocks:
+            gain = sign * (g if scaled else 1.0)
+            nk = Ak.shape[0]
+            if source == "base":
+                row_in, d_in = np.zeros(N), 1.0
+            else:
+                row_in = np.zeros(N)
+                row_in[:n] = c_top if source == "top" else c_enc
+                d_in = 0.0
+            if nk:
+                Acl[i:i + nk, i:i + nk] = Ak
+                Acl[i:i + nk] += np.outer(Bk[:, 0], row_in)
+                Bb[i:i + nk] += Bk[:, 0] * d_in
+                cu[i:i + nk] += gain * Ck[0]
+            cu += gain * Dk[0, 0] * row_in
+            du += gain * Dk[0, 0] * d_in
+            i += nk
+        idl = n + n_k
+
+        def held(j):
+            """(row over X, coefficient of b, coefficient of w) of c[k - j] = u + w."""
+            if j == 0:
+                return cu, du, 1.0
+            row = np.zeros(N)
+            row[idl + j - 1] = 1.0
+            return row, 0.0, 0.0
+
+        for j, G in ((m, Gt_new), (m + 1, Gt_old)):
+            if j == m + 1 and not frac:
+                continue
+            row, cb, cw = held(j)
+            Acl[:n] += np.outer(G, row)
+            Bb[:n] += G * cb
+            Bw[:n] += G * cw
+        if n_d:
+            Acl[idl] += cu
+            Bb[idl] += du
+            Bw[idl] += 1.0
+            for j in range(1, n_d):
+                Acl[idl + j, idl + j - 1] = 1.0
+        C = np.vstack([np.concatenate([c_top, np.zeros(N - n)]), cu, np.concatenate([c_speed, np.zeros(N - n)])])
+        Db = np.array([0.0, du, 0.0])
+        return Acl, B0, B1, Bb, Bw, C, Db
+
+    # -- simulation ---------------------------------------------------------------------------
+
+    def spectral_radius(self, g: float = 1.0, causes: LoopCauses = LoopCauses()) -> float:
+        """Largest |eigenvalue| of the sampled linear loop (< 1: stable)."""
+        return float(np.max(np.abs(np.linalg.eigvals(self.matrices(g, causes)[0]))))
+
+    def simulate(self, a, b, g: float = 1.0, causes: LoopCauses = LoopCauses()) -> np.ndarray:
+        """Top reading, torque command and travel speed of the loop from rest (rows of a
+        (3, n) array), for the base acceleration ``a`` (see :func:`base_acceleration`) and
+        the base reading ``b``.
+
+        An unstable loop returns ``inf`` throughout: its record could not have been taken.
+        """
+        a = np.asarray(a, dtype=float)
+        b = np.asarray(b, dtype=float)
+        Acl, B0, B1, Bb, Bw, C, Db = self.matrices(g, causes)
+        lam, V = np.linalg.eig(Acl)
+        if np.max(np.abs(lam)) >= 1.0:
+            return np.full((3, a.size), np.inf)
+        Vi = np.linalg.inv(V)
+        a_next = np.concatenate([a[1:], a[-1:]])
+        y = self._linear(lam, V, Vi, (B0, B1, Bb), (a, a_next, b), C, Db, b)
+        if causes.limit_Nm is not None:
+            y = self._saturate(lam, V, Vi, Bw, C, y, causes.limit_Nm)
+        return y
+
+    @staticmethod
+    def _pairs(lam):
+        """Modes to run (one of each conjugate pair) and their weights (2 for a pair)."""
+        scale = np.maximum(1.0, np.abs(lam))
+        keep = np.imag(lam) >= -1e-12 * scale
+        weight = np.where(np.abs(np.imag(lam)) > 1e-12 * scale, 2.0, 1.0)
+        return np.flatnonzero(keep), weight
+
+    def _linear(self, lam, V, Vi, Bs, inputs, C, Db, b):
+        """Outputs of the linear loop from rest by modal decomposition: one first-order
+        recursion a mode (scipy's lfilter), conjugate pairs once."""
+        qs = [Vi @ B for B in Bs]
+        Cm = C @ V
+        y = np.outer(Db, b)
+        idx, weight = self._pairs(lam)
+        for i in idx:
+            drive = sum(q[i] * u for q, u in zip(qs, inputs))
+            z = signal.lfilter([0.0, 1.0], [1.0, -lam[i]], drive)
+            y += weight[i] * np.real(np.outer(Cm[:, i], z))
+        return y
+
+    def _saturate(self, lam, V, Vi, Bw, C, y_lin, limit):
+        """Outputs with the command clipped at +-limit.
+
+        The clipped excess w[k] = clip(u[k]) - u[k] drives the loop through Bw; its effect is
+        carried in modal coordinates, dz[k+1] = lam dz[k] + q w[k], stepped sample by sample
+        only where the command exceeds the limit and jumped (lam^j) across the samples
+        between; the outputs then add the response to w, one recursion a mode.
+        """
+        n = y_lin.shape[1]
+        u_lin = y_lin[1]
+        if not np.any(np.abs(u_lin) > limit):
+            return y_lin
+        idx, weight = self._pairs(lam)
+        lam_k = lam[idx]
+        qw = (Vi @ Bw)[idx]
+        cu = weight[idx] * (C[1] @ V)[idx]
+        w = np.zeros(n)
+        dz = np.zeros(lam_k.size, dtype=complex)
+        window = 64
+        powers = lam_k[None, :] ** np.arange(window + 1)[:, None]     # lam^j, j = 0..window
+        k = 0
+        while k < n:
+            # the commands over the next window with the correction carried so far (no new clip)
+            end = min(n, k + window)
+            ahead = u_lin[k:end] + np.real(powers[:end - k] @ (cu * dz))
+            over = np.flatnonzero(np.abs(ahead) > limit)
+            if not over.size:
+                dz = dz * powers[end - k]
+                k = end
+                continue
+            j = int(over[0])
+            dz = dz * powers[j]
+            k += j
+            # step through the clipped samples one by one
+            while k < n:
+                uk = u_lin[k] + float(np.real(cu @ dz))
+                if -limit <= uk <= limit:
+                    break
+                wk = (limit if uk > 0 else -limit) - uk
+                w[k] = wk
+                dz = lam_k * dz + qw * wk
+                k += 1
+        # the outputs' response to w
+        y = y_lin.copy()
+        Cm = C @ V
+        for i in idx:
+            z = signal.lfilter([0.0, 1.0], [1.0, -lam[i]], (Vi[i] @ Bw) * w)
+            y += weight[i] * np.real(np.outer(Cm[:, i], z))
+        return y
+
+
+_LOOPS: dict = {}
+
+
+def loop_for(design: VibrationDesign, dt: float) -> IsolationLoop:
+    """The :class:`IsolationLoop` of ``design`` at step ``dt`` (built once, then cached)."""
+    key = (repr(design), round(float(dt), 12))
+    if key not in _LOOPS:
+        _LOOPS[key] = IsolationLoop(design, dt)
+    return _LOOPS[key]
+
+
+# --------------------------------------------------------------------------------------------
+# the kind
+
+
+def _excited_band(b, fs):
+    """(f_lo, f_hi, snr): the band holding 2..98 % of the base reading's power above 0.5 Hz
+    (Welch, 1 s segments), and the ratio of its rms to the noise floor's."""
+    nper = int(min(b.size, round(fs)))
+    f, P = signal.welch(b - np.mean(b), fs, nperseg=nper)
+    df = f[1] - f[0]
+    use = f >= 0.5
+    f, P = f[use], P[use]
+    # the noise floor: the median level of the top half of the spectrum, where no shaker reaches
+    floor = float(np.median(P[f >= 0.25 * fs])) if np.any(f >= 0.25 * fs) else 0.0
+    signal_power = np.clip(P - floor, 0.0, None)
+    total = float(signal_power.sum())
+    if total <= 0:
+        return 0.0, 0.0, 0.0
+    cum = np.cumsum(signal_power) / total
+    f_lo = float(f[np.searchsorted(cum, 0.02)])
+    f_hi = float(f[min(np.searchsorted(cum, 0.98), f.size - 1)])
+    noise_rms = math.sqrt(max(floor, 1e-30) * df * f.size)
+    return f_lo, f_hi, math.sqrt(total * df) / noise_rms
+
+
+@dataclass
+class _Model(FittedModel):
+    cost: float = math.inf
+    peak_command_Nm: float = 0.0
+    clipped_fraction: float = 0.0
+
+
+class Isolation(TimeSeriesKind):
+    """The upper base's acceleration under the vibration loop (see the module docstring)."""
+
+    name = "isolation"
+    nominal_parameters = ("loop_gain_ratio", "top_gain")
+    causes = {
+        "resonance": CauseInfo(
+            "resonance", ("f_Hz", "zeta"),
+            "a mode between the axis and the top accelerometer (a flexible upper base or sensor mount): "
+            "the accelerometer reads more than the axis moves near the mode, and the loop feeds it back"),
+        "time-delay": CauseInfo(
+            "time-delay", ("delay_s",),
+            "latency in the loop beyond the design's one sample: the torque answers the reading late"),
+        "command-saturation": CauseInfo(
+            "command-saturation", (),
+            "the torque command is clipped at the drive's limit, so the loop cannot push as hard as it asks "
+            "at the peaks"),
+        "sensor-filter": CauseInfo(
+            "sensor-filter", ("fc_Hz",),
+            "an extra low-pass in the top accelerometer's conditioning: the loop sees the upper base late and "
+            "the record shows it filtered"),
+    }
+
+    # -- data -------------------------------------------------------------------------
+
+    @staticmethod
+    def _key(record: Record, key: str, choices) -> str:
+        where = record.path or "record"
+        if key not in record.metadata:
+            raise NotIdentifiable(
+                f"{where}: missing metadata key '{key}': an isolation record must say which axis and which "
+                f"controller it was taken with, '# axis: x|y|z' and '# design: {'|'.join(DESIGNS)}'; "
+                "without them the design model (and loop_gain_ratio, top_gain) cannot be set up")
+        value = record.metadata[key].strip()
+        if value not in choices:
+            raise NotIdentifiable(f"{where}: metadata '{key}: {value}' is not one of {', '.join(choices)}")
+        return value
+
+    def prepare(self, record: Record):
+        where = record.path or "record"
+        axis_name = self._key(record, "axis", ("x", "y", "z"))
+        design_name = self._key(record, "design", tuple(DESIGNS))
+        design = design_for(axis_name, design_name)
+        t = record["time"].astype(float)
+        b = record["base"].astype(float)
+        y = record["top"].astype(float)
+        n = y.size
+        dt = float(np.median(np.diff(t)))
+        fs = 1.0 / dt
+        if not MIN_RATE_HZ <= fs <= MAX_RATE_HZ:
+            raise NotIdentifiable(
+                f"{where}: sampled at {fs:.4g} Hz; the loop model runs the design's digital controller at the "
+                f"record's rate, which must lie within {MIN_RATE_HZ:g}..{MAX_RATE_HZ:g} Hz")
+        if n < MIN_SAMPLES or n * dt < MIN_DURATION_S:
+            raise NotIdentifiable(
+                f"{where}: a record of {n} samples ({n * dt:.3g} s) is too short to fit loop_gain_ratio and "
+                f"top_gain on its first two thirds and judge them on the last; at least {MIN_SAMPLES} samples "
+                f"and {MIN_DURATION_S:g} s are needed")
+        if np.ptp(y) == 0:
+            raise NotIdentifiable(f"{where}: the top reading is constant: the channel is dead, top_gain cannot be "
+                                  "identified")
+        f_lo, f_hi, snr = _excited_band(b, fs)
+        if snr < MIN_BASE_SNR:
+            raise NotIdentifiable(
+                f"{where}: the base reading does not excite the loop (its rms above 0.5 Hz is {snr:.3g} times the "
+                f"noise floor, at least {MIN_BASE_SNR:g} are needed): loop_gain_ratio and top_gain cannot be "
+                "identified")
+        train, _ = self.split(n)
+        settle = int(round(SETTLE_S * fs))
+        if np.std(b[settle:train[-1] + 1]) < 0.5 * np.std(b):
+            raise NotIdentifiable(f"{where}: the base hardly moves during the first two thirds, where the models "
+                                  "are fitted: loop_gain_ratio cannot be identified")
+        loop = loop_for(design, dt)
+        a = base_acceleration(b, dt, design.conditioning)
+        data = {"t": t, "b": b, "a": a, "y": y, "dt": dt, "fs": fs, "design": design, "loop": loop,
+                "axis": axis_name, "design_name": design_name, "band": (f_lo, f_hi), "settle": settle,
+                "_fits": {}}
+        nominal = loop.simulate(a, b)
+        if not np.all(np.isfinite(nominal)):
+            raise NotIdentifiable(f"{where}: the {design_name} design of axis {axis_name} is unstable at "
+                                  f"{fs:g} Hz; it cannot have taken this record")
+        data["nominal_command"] = nominal[1]
+        data["nominal_speed"] = nominal[2]
+        data["peak_command_Nm"] = float(np.max(np.abs(nominal[1][settle:])))
+        return data
+
+    # -- search ranges ------------------------------------------------------------------
+
+    def _bounds(self, cause, data):
+        f_lo, f_hi = data["band"]
+        nyq = 0.5 * data["fs"]
+        if cause == "resonance":
+            return {"f_Hz": (5.0, min(0.45 * data["fs"], RESONANCE_REACH * max(f_hi, 5.0))),
+                    "zeta": (0.005, 0.15)}
+        if cause == "sensor-filter":
+            return {"fc_Hz": (2.0, min(0.9 * nyq, 10.0 * max(f_hi, 5.0)))}
+        if cause == "time-delay":
+            return {"delay_s": (0.0, 0.02)}
+        if cause == "command-saturation":
+            return {"limit_Nm": (MIN_LIMIT_FRACTION * data["design"].axis.torque_max_Nm,
+                                 1.5 * data["peak_command_Nm"])}
+        raise KeyError(cause)
+
+    def not_identifiable(self, cause, data):
+        f_lo, f_hi = data["band"]
+        if cause in ("resonance", "time-delay", "sensor-filter") and f_hi < MIN_BAND_RATIO * f_lo:
+            return (f"the base excites only {f_lo:.3g}..{f_hi:.3g} Hz; at one frequency a "
+                    f"{cause.replace('-', ' ')} cannot be told from the loop gain and the top's sensitivity "
+                    f"(a band spanning {MIN_BAND_RATIO:g} times is needed)")
+        if cause == "resonance":
+            lo, hi = self._bounds(cause, data)["f_Hz"]
+            if hi <= 2.0 * lo:
+                return (f"the base excites {f_lo:.2g}..{f_hi:.2g} Hz; a mode is sought up to {RESONANCE_REACH:g} times "
+                        f"the top of that band, which leaves no range above {lo:g} Hz: a resonance above the band "
+                        "the base excites changes nothing the record holds")
+        if cause == "command-saturation":
+            floor = MIN_LIMIT_FRACTION * data["design"].axis.torque_max_Nm
+            if data["peak_command_Nm"] <= 1.05 * floor:
+                return (f"at this base level the design's command peaks at {data['peak_command_Nm']:.3g} N m, "
+                        f"below {100 * MIN_LIMIT_FRACTION:g} % of the axis's rated {data['design'].axis.torque_max_Nm:.3g} "
+                        "N m: no drive limit is that low, the saturation is unreachable")
+        return None
+
+    def regressors(self, data):
+        test = self.held_out(data)
+        return {"the base reading": data["b"][test],
+                "the design's torque command": data["nominal_command"][test]}
+
+    # -- models -----------------------------------------------------------------------
+
+    @staticmethod
+    def _names(causes):
+        names = ["loop_gain_ratio"]
+        for c in _ORDER:
+            if c in causes:
+                names += list(_PARAMS[c])
+        return names
+
+    @staticmethod
+    def _causes_of(names, theta) -> tuple[float, LoopCauses]:
+        p = dict(zip(names, theta))
+        return p["loop_gain_ratio"], LoopCauses(f_Hz=p.get("f_Hz"), zeta=p.get("zeta", 0.05),
+                                                fc_Hz=p.get("fc_Hz"), delay_s=p.get("delay_s", 0.0),
+                                                limit_Nm=p.get("limit_Nm"))
+
+    def _simulate(self, names, theta, data, m=None):
+        g, lc = self._causes_of(names, theta)
+        sl = slice(None) if m is None else slice(0, m)
+        return data["loop"].simulate(data["a"][sl], data["b"][sl], g, lc)
+
+    def _evaluate(self, names, theta, data, m):
+        """Residual on the fitted samples with top_gain and the offset projected out, the
+        linear coefficients and the simulation."""
+        sim = self._simulate(names, theta, data, m)
+        s = data["settle"]
+        y = data["y"][s:m]
+        yh = sim[0][s:m]
+        if not np.all(np.isfinite(yh)):
+            return np.full(y.size, 10.0 * (np.std(y) + 1.0)), (0.0, 0.0), sim
+        X = np.column_stack([yh, np.ones_like(yh)])
+        coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+        return y - X @ coef, (float(coef[0]), float(coef[1])), sim
+
+    # transformed search coordinates: logs of frequencies and damping, delay in ms, limit in N m
+    _LOG = ("loop_gain_ratio", "f_Hz", "zeta", "fc_Hz")
+
+    def _to_z(self, names, theta):
+        return np.array([math.log(v) if n in self._LOG else (1e3 * v if n == "delay_s" else v)
+                         for n, v in zip(names, theta)])
+
+    def _from_z(self, names, z):
+        return np.array([math.exp(v) if n in self._LOG else (1e-3 * v if n == "delay_s" else v)
+                         for n, v in zip(names, z)])
+
+    def _box(self, names, data, causes):
+        lo, hi = [], []
+        for n in names:
+            if n == "loop_gain_ratio":
+                a, b = 0.2, 3.0
+            else:
+                cause = next(c for c in causes if n in _PARAMS[c])
+                a, b = self._bounds(cause, data)[n]
+            lo.append(a)
+            hi.append(b)
+        return self._to_z(names, lo), self._to_z(names, hi)
+
+    def _solve(self, names, z0, lo, hi, data, m, max_nfev):
+        span = hi - lo
+        z0 = np.clip(z0, lo + 1e-6 * span, hi - 1e-6 * span)
+        res = least_squares(lambda z: self._evaluate(names, self._from_z(names, z), data, m)[0], z0,
+                            bounds=(lo, hi), method="trf", diff_step=1e-4, x_scale="jac",
+                            ftol=1e-8, xtol=1e-8, max_nfev=max_nfev)
+        return res.x, 2.0 * res.cost
+
+    def _grid(self, cause, data):
+        """Values of a cause's parameters to try."""
+        b = self._bounds(cause, data)
+        if cause == "resonance":
+            lo, hi = b["f_Hz"]
+            fs = np.geomspace(lo * 1.05, hi * 0.97, 16)
+            return [[f, z] for f in fs for z in (0.02, 0.07)]
+        if cause == "sensor-filter":
+            lo, hi = b["fc_Hz"]
+            return [[f] for f in np.geomspace(lo * 1.5, hi * 0.97, 12)]
+        if cause == "time-delay":
+            return [[x * 1e-3] for x in (0.05, 0.15, 0.3, 0.5, 0.8, 1.2, 2.0, 3.5, 6.0, 10.0)]
+        if cause == "command-saturation":
+            peak = data["peak_command_Nm"]
+            lo = b["limit_Nm"][0]
+            return [[max(f * peak, lo * 1.01)] for f in (0.25, 0.35, 0.45, 0.55, 0.65, 0.75, 0.85, 0.95)]
+        raise KeyError(cause)
+
+    def fit(self, causes, data, part=None, start=None) -> FittedModel:
+        causes = tuple(c for c in _ORDER if c in causes)
+        n = data["y"].size
+        m = n if part is None else int(part[-1]) + 1
+        if part is not None and not np.array_equal(part, np.arange(m)):
+            raise ValueError("Isolation.fit: the part fitted must be the first samples of the record")
+        key = (causes, m)
+        cache = data["_fits"]
+        if key in cache and start is None:
+            return cache[key]
+        names = self._names(causes)
+        lo, hi = self._box(names, data, causes)
+        m_fit = self.split(n)[0][-1] + 1
+        if start is not None:
+            z, cost = self._solve(names, self._to_z(names, start), lo, hi, data, m, 40)
+        elif m != m_fit:
+            # the whole record: the parameters are those identified on the first two thirds
+            # (searching again with the held-out part would let it steer the model judged on it)
+            return self.fit(causes, data, part=np.arange(m_fit))
+        elif not causes:
+            z, cost = self._solve(names, self._to_z(names, [1.0]), lo, hi, data, m, 40)
+        else:
+            # extend the best sub-model by the missing cause from the best points of a grid
+            subsets = [tuple(c for c in causes if c != drop) for drop in causes]
+            rest = min(subsets, key=lambda r: self.fit(r, data, part).cost)
+            new = next(c for c in causes if c not in rest)
+            base = self.fit(rest, data, part)
+            bp = dict(zip(self._names(rest), base.theta))
+            trials = []
+            for gvals in self._grid(new, data):
+                q = dict(bp)
+                q.update(zip(_PARAMS[new], gvals))
+                theta = [q[nm] for nm in names]
+                r = self._evaluate(names, theta, data, m)[0]
+                trials.append((float(r @ r), self._to_z(names, theta)))
+            trials.sort(key=lambda item: item[0])
+            z, cost = self._solve(names, trials[0][1], lo, hi, data, m, 25 if len(causes) == 1 else 12)
+        theta = self._from_z(names, z)
+        residual, (gain, offset), sim = self._evaluate(names, theta, data, m)
+        if not np.all(np.isfinite(sim[0])):
+            raise NotIdentifiable(f"every {' + '.join(causes) or 'nominal'} model that fits the first two thirds "
+                                  "makes the loop unstable: a stable loop's record cannot show it")
+        params = dict(zip(names, map(float, theta)))
+        params["top_gain"] = gain
+        params["top_offset_m_per_s2"] = offset
+        th = theta.copy()
+
+        def predict(dd, th=th, nm=tuple(names), k=gain, c0=offset):
+            top = self._simulate(list(nm), th, dd)[0]
+            return k * top + c0 if np.all(np.isfinite(top)) else top
+
+        model = _Model(causes, params, predict, th)
+        model.cost = float(residual @ residual)
+        s = data["settle"]
+        model.peak_command_Nm = float(np.max(np.abs(sim[1][s:m]))) if np.all(np.isfinite(sim[1])) else math.inf
+        if "command-saturation" in causes:
+            model.clipped_fraction = float(np.mean(np.abs(sim[1][s:m]) > params["limit_Nm"]))
+        if start is None:
+            cache[key] = model
+        return model
+
+    def no_effect(self, cause, fitted):
+        p = fitted.parameters
+        if cause == "time-delay":
+            return p["delay_s"] < 5e-5
+        if cause == "command-saturation":
+            return fitted.clipped_fraction < 0.002
+        return False
+
+    def evidence(self, cause, fitted, before: list[Structure], gain):
+        p = fitted.parameters
+        cut = f"cuts the held-out rms error of the top by {100 * gain.reduction:.0f} % (p = {gain.p_value:.1g})"
+        if cause == "resonance":
+            return (f"the upper base reads as if the accelerometer sat on a mode at {p['f_Hz']:.3g} Hz "
+                    f"(damping ratio {p['zeta']:.2g}) between it and the axis; that mode in the loop and in the "
+                    f"reading {cut}")
+        if cause == "time-delay":
+            return (f"the loop answers the top reading {1e3 * p['delay_s']:.2g} ms later than the design's one "
+                    f"sample; that latency {cut}")
+        if cause == "command-saturation":
+            return (f"the design's torque command would peak at {fitted.peak_command_Nm:.3g} N m; clipped at "
+                    f"+-{p['limit_Nm']:.3g} N m ({100 * fitted.clipped_fraction:.0f} % of the samples) it {cut}")
+        return (f"the top reading lags and is smoothed as through a 2nd-order low-pass at {p['fc_Hz']:.3g} Hz in "
+                f"its conditioning, which the loop also sees; that filter {cut}")
