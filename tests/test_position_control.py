@@ -19,12 +19,14 @@ from rigtools.platform.figures_control import (
     belt_mode_damping,
     describing_gain,
     error_stats,
+    friction_disturbance_error,
     hold_reference,
     limit_cycle_prediction,
     placed_poles,
     plot_belt_damping,
     plot_block_diagram,
     plot_circle,
+    plot_compensation_near_zero,
     plot_limit_cycle,
     plot_position_loop,
     plot_position_poles,
@@ -253,6 +255,18 @@ def test_uncompensated_error_is_the_friction_over_the_loop_stiffness(slow_moves)
     assert error_stats(run, 0.5)["max_mm"] < 1e3 * d.axis.friction.Ts_pos_Nm / kp * 1.1
 
 
+@pytest.mark.parametrize("share, tol", [(1.5, 0.3), (0.5, 0.5)])
+def test_linear_model_with_friction_as_a_disturbance_predicts_the_error(slow_moves, share, tol):
+    # the friction at the set-point's speed through the design model: close where the axis does
+    # not stick (over-compensated it never does), worse where it sticks at the reversals
+    run = slow_moves[share]
+    e = run.x_encoder - run.x_ref
+    pred = friction_disturbance_error(paper_design("x"), slow_move_reference(0.020, 0.25), run.time, share)
+    m = run.time >= 0.5
+    assert np.sqrt(np.mean((pred - e)[m] ** 2)) < tol * np.sqrt(np.mean(e[m] ** 2))
+    assert np.sqrt(np.mean(pred[m] ** 2)) == pytest.approx(np.sqrt(np.mean(e[m] ** 2)), rel=0.15)
+
+
 def test_over_compensation_raises_the_error(slow_moves):
     rms = {k: error_stats(run, 0.5)["rms_mm"] for k, run in slow_moves.items()}
     assert rms[1.5] > 5 * rms[1.0], rms
@@ -356,7 +370,7 @@ def test_figures_draw_what_they_name(slow_moves, holds, circles):
     h = plot_setpoint_response(d)
     assert len(h.lines) == 3
     runs = {f"share {k:g}": r for k, r in slow_moves.items()}
-    h = plot_slow_move(runs, quasi_static={"share 0": np.zeros_like(slow_moves[0.0].time)})
+    h = plot_slow_move(runs, predicted={"share 0": np.zeros_like(slow_moves[0.0].time)})
     assert len(h.lines) == 9
     h = plot_limit_cycle({"1.5": holds[1.5]}, {"1.5": limit_cycle_prediction(d, 1.5)})
     assert len(h.lines) == 3
@@ -366,4 +380,22 @@ def test_figures_draw_what_they_name(slow_moves, holds, circles):
     assert len(h.lines) == 5
     h = plot_position_loop(1.0, 1.0, 0.2)
     assert len(h.axes) == 2
+    h = plot_compensation_near_zero(axis("x").friction, 0.5, 0.25)
+    assert len(h.lines) == 4
+    ramp, dead = h.lines[2], h.lines[3]
+    v = ramp.get_xdata()
+    inside = np.abs(v) < 0.25
+    np.testing.assert_allclose(np.asarray(dead.get_ydata())[inside], 0.0)       # nothing in the dead band
+    assert np.all(np.sign(np.asarray(ramp.get_ydata())[inside]) == np.sign(v[inside]))   # the ramp is odd
+    with pytest.raises(ValueError, match="axis's own friction"):
+        plot_compensation_near_zero(symmetric_friction(0.05, 1e-3))
     plt.close("all")
+
+
+def test_simulate_without_friction_follows_the_linear_design():
+    # a viscous friction only, compensated by the design's linear term: a circle is followed within 0.2 mm
+    p = axis("x")
+    viscous = symmetric_friction(0.0, p.c_Nms)
+    run = simulate("x", 6.0, x_ref=circle_reference(0.075, 8.0, "x"), share=None, friction=viscous, seed=0)
+    assert error_stats(run, 3.0)["rms_mm"] < 0.2
+    assert np.ptp(run.x) > 0.1                                  # it did travel the circle's 150 mm
