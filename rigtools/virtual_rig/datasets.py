@@ -17,6 +17,7 @@ from .mount import DASHPOT_RIG, ROLL_DAMPER_RIG, SECOND_MODE_RIG, STIFFENING_RIG
 from .frame import FrameRig, InverterMotor, ReferenceExciter
 from .servo import ServoHardware, VirtualServo
 from .platform_friction import FRICTION_CLEAN_RIG, FRICTION_OFFSET_RIG, FRICTION_X_RIG
+from .platform import PlatformHardware, VirtualPlatformAxis, sweep_base
 
 __all__ = ["DATASETS", "Dataset", "STROKE_RIG", "write_all"]
 
@@ -28,6 +29,25 @@ __all__ = ["DATASETS", "Dataset", "STROKE_RIG", "write_all"]
 #: gives Table 6.4's a_x = -0.0203 and b_x = 6.75 mm.
 STROKE_RIG = VirtualShaker(geometry=TABLE_6_1, position_offset_mm=2.0,
                            accelerometer=Accelerometer(gain=0.897), seed=7)
+
+
+def _isolation_record(title: str, seed: int, f1_Hz: float = 10.0, **planted) -> Record:
+    """An ``isolation`` record of the virtual y axis under the paper's design: a 3 Hz..f1 sweep of
+    6 m/s^2 over 7.5 s (8 s recorded), the axis's friction reduced to the viscous part the design
+    compensates, a 0.5 mN m torque ripple, the default accelerometers; ``planted`` goes to the
+    hardware (resonance_Hz, extra_delay_s, torque_limit_Nm, sensor_filter_Hz)."""
+    from ..platform.parameters import Friction, axis
+    from ..platform.vibration import paper_design
+    from ..records import make_record
+
+    p = axis("y")
+    c = p.c_Nms
+    hw = PlatformHardware(p, friction=Friction(0.0, 0.0, c, 0.0, 0.0, c, p.friction.vs_rad_per_s),
+                          torque_noise_Nm=0.0005, **planted)
+    run = VirtualPlatformAxis(hw, paper_design("y"), seed=seed).run(8.0, base=sweep_base(3.0, f1_Hz, 7.5, 6.0))
+    return make_record("isolation", {"time [s]": run.time.round(6), "base [m/s^2]": run.base, "top [m/s^2]": run.top},
+                       title=title, axis="y", design="paper", sample_rate_hz="1000",
+                       source=f"virtual platform, seed {seed}")
 
 
 @dataclass(frozen=True)
@@ -159,6 +179,30 @@ DATASETS = (
             "scale): a pure torque offset (seed 33).",
             lambda: FRICTION_OFFSET_RIG.constant_velocity_test(
                 repeats=2, title="constant-velocity tests, a drive with a current-sensor offset")),
+    Dataset("platform/isolation_clean.csv",
+            "Paper test 4 on the virtual y axis under the paper's design (regulator (12), notch, position loop, 1 kHz, "
+            "one sample of latency): both accelerometers (0.2 Hz AC coupling, 60 Hz anti-alias, 16 bits) over a "
+            "3-10 Hz sweep of 6 m/s^2 in 7.5 s, the axis's friction reduced to the viscous part the design "
+            "compensates, a 0.5 mN m torque ripple: a record on which the diagnosis must find nothing (seed 41).",
+            lambda: _isolation_record("y sweep 3-10 Hz at 6 m/s^2 under the paper's design", 41)),
+    Dataset("platform/isolation_filter.csv",
+            "The same test with an extra 2nd-order Butterworth low-pass at 25 Hz in the top accelerometer's "
+            "conditioning, which the loop feeds back (seed 42).",
+            lambda: _isolation_record("the same sweep, an extra 25 Hz low-pass on the top channel", 42,
+                                      sensor_filter_Hz=25.0)),
+    Dataset("platform/isolation_saturation.csv",
+            "The same test with the drive's torque limited to 0.045 N m, 60 % of the peak the loop asks for (seed 43).",
+            lambda: _isolation_record("the same sweep, the torque limited to 0.045 N m", 43, torque_limit_Nm=0.045)),
+    Dataset("platform/isolation_delay.csv",
+            "A 3-40 Hz sweep of 6 m/s^2 (the loop's phase runs out above the isolation band) with 0.25 ms of "
+            "latency beyond the design's one sample; half a millisecond more would make the loop unstable (seed 44).",
+            lambda: _isolation_record("y sweep 3-40 Hz, 0.25 ms of extra latency", 44, f1_Hz=40.0,
+                                      extra_delay_s=0.25e-3)),
+    Dataset("platform/isolation_resonance.csv",
+            "A 3-50 Hz sweep of 6 m/s^2 with the top accelerometer on a mode at 130 Hz, damping ratio 0.05 (a "
+            "flexible upper base); any such mode below about 110 Hz would make the paper's loop unstable (seed 45).",
+            lambda: _isolation_record("y sweep 3-50 Hz, the top accelerometer on a 130 Hz mode", 45, f1_Hz=50.0,
+                                      resonance_Hz=130.0, resonance_zeta=0.05)),
 )
 
 

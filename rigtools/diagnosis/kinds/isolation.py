@@ -181,7 +181,7 @@ def _discrete_tf(num, den, dt):
     return _ss(ct.tf(num, den, dt))
 
 
-def base_acceleration(b, dt: float, cond: Conditioning, leak_Hz: float = 0.01) -> np.ndarray:
+def base_acceleration(b, dt: float, cond: Conditioning, leak_Hz: float = 0.002) -> np.ndarray:
     """The lower base's acceleration from its conditioned reading ``b``: H_c undone.
 
     The anti-alias low-pass is undone by its denominator polynomial applied as central
@@ -497,8 +497,8 @@ def loop_for(design: VibrationDesign, dt: float) -> IsolationLoop:
 
 def _excited_band(b, fs):
     """(f_lo, f_hi, snr): the band holding 2..98 % of the base reading's power above 0.5 Hz
-    (Welch, 1 s segments), and the ratio of its rms to the noise floor's."""
-    nper = int(min(b.size, round(fs)))
+    (Welch, 4 s segments or half the record), and the ratio of its rms to the noise floor's."""
+    nper = int(min(b.size // 2, round(4 * fs)))
     f, P = signal.welch(b - np.mean(b), fs, nperseg=nper)
     df = f[1] - f[0]
     use = f >= 0.5
@@ -764,12 +764,17 @@ class Isolation(TimeSeriesKind):
             base = self.fit(rest, data, part)
             bp = dict(zip(self._names(rest), base.theta))
             trials = []
+            # the loop gain at the sub-model's value and at the design's: a cause left out biases it,
+            # and with it the cause may sit across an unstable region from the truth
+            gains = sorted({float(bp["loop_gain_ratio"]), 1.0})
             for gvals in self._grid(new, data):
-                q = dict(bp)
-                q.update(zip(_PARAMS[new], gvals))
-                theta = [q[nm] for nm in names]
-                r = self._evaluate(names, theta, data, m)[0]
-                trials.append((float(r @ r), self._to_z(names, theta)))
+                for g0 in gains:
+                    q = dict(bp)
+                    q["loop_gain_ratio"] = g0
+                    q.update(zip(_PARAMS[new], gvals))
+                    theta = [q[nm] for nm in names]
+                    r = self._evaluate(names, theta, data, m)[0]
+                    trials.append((float(r @ r), self._to_z(names, theta)))
             trials.sort(key=lambda item: item[0])
             z, cost = self._solve(names, trials[0][1], lo, hi, data, m, 25 if len(causes) == 1 else 12)
         theta = self._from_z(names, z)

@@ -1,0 +1,227 @@
+"""The ``isolation`` kind: its sampled loop, base reconstruction, refusals and the records in data/."""
+import math
+from pathlib import Path
+
+import control as ct
+import numpy as np
+import pytest
+from scipy import signal
+
+from rigtools.diagnosis import NotIdentifiable, catalogue, diagnose
+from rigtools.diagnosis.kinds.isolation import (DESIGNS, Isolation, IsolationLoop, LoopCauses, base_acceleration,
+                                                design_for)
+from rigtools.platform.vibration import closed_loop, conditioning, paper_design
+from rigtools.records import make_record
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "platform"
+TAU = 2 * math.pi
+DT = 1e-3
+
+
+@pytest.fixture(scope="module")
+def loop():
+    return IsolationLoop(paper_design("y"), DT)
+
+
+def _response(loop, g, causes, f_Hz):
+    """Top reading over base acceleration of the sampled loop at f_Hz (the base reading's
+    feedforward path is empty in the paper's design)."""
+    A, B0, B1, Bb, Bw, C, Db = loop.matrices(g, causes)
+    z = np.exp(1j * TAU * f_Hz * DT)
+    return complex(C[0] @ np.linalg.solve(z * np.eye(A.shape[0]) - A, B0 + z * B1))
+
+
+def _fast_radius(loop, g, causes):
+    """Largest |eigenvalue| among the loop's modes above 5 Hz (the slow ones are always there)."""
+    lam = np.linalg.eigvals(loop.matrices(g, causes)[0])
+    return float(np.max(np.abs(lam[np.abs(np.angle(lam)) > TAU * 5 * DT])))
+
+
+def test_catalogue_is_the_contract():
+    kind = catalogue()["isolation"]
+    assert kind["nominal"] == ["loop_gain_ratio", "top_gain"]
+    assert kind["causes"] == {"resonance": ["f_Hz", "zeta"], "time-delay": ["delay_s"],
+                              "command-saturation": [], "sensor-filter": ["fc_Hz"]}
+
+
+def test_sampled_loop_is_the_design_model_in_the_isolation_band(loop):
+    # the reading is H_c a_top; the design model (continuous, no latency) a_top / a_b
+    d = loop.design
+    T = closed_loop(d)[0, 0]
+    H = conditioning(d.conditioning)
+    for f in (1.0, 2.0, 5.0, 10.0):
+        design = complex(ct.evalfr(T, 1j * TAU * f)) * complex(ct.evalfr(H, 1j * TAU * f))
+        sampled = _response(loop, 1.0, LoopCauses(), f)
+        assert abs(sampled / design - 1) < 0.02 * max(1.0, f / 5), f
+    # isolation: the paper's design attenuates the 5 Hz base acceleration by more than 4
+    assert abs(_response(loop, 1.0, LoopCauses(), 5.0)) < 0.25
+
+
+def test_a_sensor_filter_is_its_butterworth_in_the_reading(loop):
+    # with the loop gain at zero the reading's extra filter is the only change
+    for f in (5.0, 20.0, 40.0):
+        ratio = _response(loop, 1e-9, LoopCauses(fc_Hz=30.0), f) / _response(loop, 1e-9, LoopCauses(), f)
+        w = TAU * 30.0
+        s = 1j * TAU * f
+        assert ratio == pytest.approx(w * w / (s * s + math.sqrt(2) * w * s + w * w), rel=2e-3)
+
+
+def test_modal_simulation_is_the_plain_recursion(loop):
+    rng = np.random.default_rng(1)
+    n = 3000
+    a = signal.lfilter(*signal.butter(2, 0.04), rng.standard_normal(n)) * 20
+    b = a + 0.01 * rng.standard_normal(n)
+    for g, causes in ((1.0, LoopCauses()), (0.9, LoopCauses(f_Hz=140.0, zeta=0.05, delay_s=0.33e-3)),
+                      (1.0, LoopCauses(fc_Hz=25.0, limit_Nm=0.02))):
+        A, B0, B1, Bb, Bw, C, Db = loop.matrices(g, causes)
+        a_next = np.r_[a[1:], a[-1]]
+        x = np.zeros(A.shape[0])
+        ref = np.zeros((3, n))
+        for k in range(n):
+            out = C @ x + Db * b[k]
+            w = 0.0 if causes.limit_Nm is None else float(np.clip(out[1], -causes.limit_Nm, causes.limit_Nm) - out[1])
+            ref[:, k] = out
+            x = A @ x + B0 * a[k] + B1 * a_next[k] + Bb * b[k] + Bw * w
+        sim = loop.simulate(a, b, g, causes)
+        err = np.max(np.abs(sim - ref), axis=1) / np.max(np.abs(ref), axis=1)
+        assert np.all(err < 1e-7), err
+    # the limit clipped a good share of the command, so the test saw the saturation
+    assert np.mean(np.abs(ref[1]) > 0.02) > 0.05
+
+
+def test_a_limit_above_the_peak_command_changes_nothing(loop):
+    t = np.arange(4000) * DT
+    a = 4.0 * np.sin(TAU * 5 * t) * np.clip(t / 0.5, 0, 1)
+    lin = loop.simulate(a, a)
+    peak = np.max(np.abs(lin[1]))
+    assert np.array_equal(loop.simulate(a, a, causes=LoopCauses(limit_Nm=1.01 * peak)), lin)
+    clipped = loop.simulate(a, a, causes=LoopCauses(limit_Nm=0.5 * peak))
+    assert np.max(np.abs(clipped[0] - lin[0])) > 0.05 * np.max(np.abs(lin[0]))
+
+
+def test_base_acceleration_undoes_the_conditioning():
+    cond = paper_design("y").conditioning
+    fine = 20
+    t = np.arange(6000 * fine) * (DT / fine)
+    for f in (3.0, 10.0, 30.0):
+        a = np.sin(TAU * f * t) * np.clip(t / 0.5, 0, 1)
+        Hd = ct.c2d(ct.ss(conditioning(cond)), DT / fine, method="tustin")
+        reading = np.asarray(ct.forced_response(Hd, U=a).outputs).ravel()[::fine]
+        back = base_acceleration(reading, DT, cond)
+        truth = a[::fine]
+        late = slice(3000, 5990)
+        err = np.std(back[late] - truth[late]) / np.std(truth[late])
+        assert err < 0.001 + 0.004 * (f / 30) ** 2, (f, err)
+
+
+def _record(duration_s=6.0, f_lo=2.0, f_hi=15.0, amplitude=4.0, top_noise=0.01, base_noise=0.01, **meta):
+    """A record whose top is the kind's own nominal loop (for the refusals only)."""
+    rng = np.random.default_rng(3)
+    n = int(round(duration_s / DT))
+    t = np.arange(n) * DT
+    f = np.geomspace(f_lo, f_hi, 8) if f_hi > f_lo else np.array([f_lo])
+    base = amplitude * np.sum(np.sin(TAU * np.outer(t, f) + rng.uniform(0, TAU, f.size)), axis=1) / math.sqrt(f.size)
+    base *= np.clip(t / 0.5, 0, 1)
+    d = paper_design("y")
+    top = IsolationLoop(d, DT).simulate(base_acceleration(base, DT, d.conditioning), base)[0]
+    top = top + top_noise * rng.standard_normal(n)
+    base = base + base_noise * rng.standard_normal(n)
+    meta = {"axis": "y", "design": "paper", **meta}
+    meta = {k: v for k, v in meta.items() if v is not None}
+    return make_record("isolation", {"time [s]": t.round(6), "base [m/s^2]": base, "top [m/s^2]": top}, **meta)
+
+
+def test_a_record_of_the_design_model_gives_its_own_parameters():
+    r = diagnose(_record())
+    assert r.findings == [] and not r.unexplained
+    assert r.nominal_parameters["loop_gain_ratio"] == pytest.approx(1.0, abs=0.02)
+    assert r.nominal_parameters["top_gain"] == pytest.approx(1.0, abs=0.01)
+    assert r.nominal_fit_percent > 95
+
+
+@pytest.mark.parametrize("missing", ["axis", "design"])
+def test_a_record_must_name_its_axis_and_design(missing):
+    with pytest.raises(NotIdentifiable, match=f"missing metadata key '{missing}'"):
+        diagnose(_record(**{missing: None}))
+
+
+def test_unknown_axis_or_design_is_refused():
+    with pytest.raises(NotIdentifiable, match="'axis: w' is not one of x, y, z"):
+        diagnose(_record(axis="w"))
+    with pytest.raises(NotIdentifiable, match="is not one of " + ", ".join(DESIGNS)):
+        diagnose(_record(design="best"))
+    with pytest.raises(ValueError, match="unknown design"):
+        design_for("y", "best")
+
+
+def test_short_records_are_refused():
+    with pytest.raises(NotIdentifiable, match="too short to fit loop_gain_ratio and top_gain"):
+        diagnose(_record(duration_s=2.0))
+
+
+def test_a_base_that_does_not_move_is_refused():
+    with pytest.raises(NotIdentifiable, match="does not excite the loop.*loop_gain_ratio and top_gain cannot"):
+        diagnose(_record(amplitude=1e-5, top_noise=0.01))
+
+
+def test_a_dead_top_channel_is_refused():
+    rec = _record(top_noise=0.0)
+    dead = make_record("isolation", {"time [s]": rec["time"], "base [m/s^2]": rec["base"],
+                                     "top [m/s^2]": np.zeros(len(rec))}, axis="y", design="paper")
+    with pytest.raises(NotIdentifiable, match="top reading is constant"):
+        diagnose(dead)
+
+
+def test_a_rate_the_loop_model_cannot_run_is_refused():
+    t = np.arange(1200) * 0.005
+    rec = make_record("isolation", {"time [s]": t, "base [m/s^2]": np.sin(TAU * 3 * t),
+                                    "top [m/s^2]": 0.3 * np.sin(TAU * 3 * t)}, axis="y", design="paper")
+    with pytest.raises(NotIdentifiable, match="sampled at 200 Hz"):
+        diagnose(rec)
+
+
+def test_what_one_tone_and_a_low_level_cannot_show():
+    kind = Isolation()
+    data = kind.prepare(_record(f_lo=5.0, f_hi=5.0, amplitude=0.3))
+    for cause in ("resonance", "time-delay", "sensor-filter"):
+        assert "cannot be told from the loop gain" in kind.not_identifiable(cause, data)
+    # at 0.3 m/s^2 the command peaks far below any drive's limit
+    assert "saturation is unreachable" in kind.not_identifiable("command-saturation", data)
+    assert kind.not_identifiable("command-saturation", kind.prepare(_record())) is None
+
+
+def test_the_paper_design_leaves_little_room_for_modes_and_latency(loop):
+    # the brief's 15-40 Hz modes and 2-10 ms latencies make the paper's loop unstable ...
+    assert _fast_radius(loop, 1.0, LoopCauses(f_Hz=30.0, zeta=0.05)) > 1.0
+    assert _fast_radius(loop, 1.0, LoopCauses(delay_s=2e-3)) > 1.0
+    assert _fast_radius(loop, 1.0, LoopCauses(delay_s=0.6e-3)) > 1.0
+    # ... while the ranges the hidden-effect tests plant keep it stable
+    for g in (0.6, 0.75):
+        for f in (100.0, 150.0):
+            for zeta in (0.02, 0.1):
+                assert _fast_radius(loop, g, LoopCauses(f_Hz=f, zeta=zeta)) < 0.998
+    for g in (0.9, 1.0):
+        assert _fast_radius(loop, g, LoopCauses(delay_s=0.4e-3)) < 0.999
+    for g in (0.85, 0.98):
+        for fc in (15.0, 25.0, 40.0):
+            assert _fast_radius(loop, g, LoopCauses(fc_Hz=fc)) < 0.999
+
+
+@pytest.mark.parametrize("name, cause, parameter, truth, tolerance", [
+    ("isolation_filter", "sensor-filter", "fc_Hz", 25.0, 2.5),
+    ("isolation_delay", "time-delay", "delay_s", 0.25e-3, 0.08e-3),
+    ("isolation_resonance", "resonance", "f_Hz", 130.0, 20.0),
+    ("isolation_saturation", "command-saturation", "limit_Nm", 0.045, 0.0045),
+])
+def test_the_records_in_data_show_their_cause(name, cause, parameter, truth, tolerance):
+    r = diagnose(DATA / f"{name}.csv")
+    assert r.causes[0] == cause and r.findings[0].gain_points > 1.0
+    estimate = r.extended_parameters[parameter]
+    assert abs(estimate - truth) <= tolerance, estimate
+
+
+def test_the_clean_record_in_data_shows_nothing():
+    r = diagnose(DATA / "isolation_clean.csv")
+    assert r.findings == [] and not r.unexplained
+    assert r.nominal_fit_percent > 97
+    assert r.nominal_parameters["loop_gain_ratio"] == pytest.approx(1.0, abs=0.03)
