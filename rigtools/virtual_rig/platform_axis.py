@@ -47,7 +47,8 @@ from ..platform.vibration import Conditioning, conditioning
 from ..records import Record, make_record
 
 __all__ = ["Drive", "PositionController", "AxisHardware", "AxisRun", "HammerTest", "VirtualAxis",
-           "NO_FRICTION", "multisine_reference", "chirp_reference", "random_reference"]
+           "NO_FRICTION", "multisine_reference", "chirp_reference", "random_reference", "traverse_reference",
+           "friction_from_forces"]
 
 TAU = 2.0 * math.pi
 N_SUB_LOOP = 20
@@ -184,6 +185,19 @@ class HammerTest:
         return int(self.force.shape[0])
 
 
+def friction_from_forces(p: AxisParameters, Fc_N: float = 0.0, Fs_N: float | None = None, c_Ns_per_m: float = 0.0,
+                         vs_m_per_s: float = 0.0127, Fc_neg_N: float | None = None, Fs_neg_N: float | None = None,
+                         c_neg_Ns_per_m: float | None = None) -> Friction:
+    """A :class:`Friction` at the screw from levels given as forces on the upper base (F = T / r)."""
+    r = p.r_m_per_rad
+    Fs_N = Fc_N if Fs_N is None else Fs_N
+    Fc_neg_N = Fc_N if Fc_neg_N is None else Fc_neg_N
+    Fs_neg_N = Fs_N if Fs_neg_N is None else Fs_neg_N
+    c_neg = c_Ns_per_m if c_neg_Ns_per_m is None else c_neg_Ns_per_m
+    return Friction(Fc_N * r, Fs_N * r, c_Ns_per_m * r * r, Fc_neg_N * r, Fs_neg_N * r, c_neg * r * r,
+                    vs_m_per_s / r)
+
+
 # --- references ---------------------------------------------------------------------------
 
 def _fade(t, ramp_s):
@@ -214,8 +228,9 @@ def multisine_reference(frequencies_Hz, amplitude_m: float, seed: int = 0, ramp_
 
 def chirp_reference(f0_Hz: float, f1_Hz: float, duration_s: float, acceleration_m_per_s2: float,
                     ramp_s: float = 0.3, max_amplitude_m: float = 0.03, centre_m: float = 0.0) -> Callable:
-    """x_ref(t): a logarithmic sweep f0 -> f1 of constant acceleration amplitude (the displacement
-    amplitude a / w^2 capped at ``max_amplitude_m``)."""
+    """x_ref(t): a logarithmic sweep f0 -> f1 of constant acceleration amplitude, the displacement
+    amplitude a / w^2 held below ``max_amplitude_m`` by a smooth limit (a kink in the envelope
+    would be a jump of the speed)."""
     if not (0 < f0_Hz < f1_Hz and duration_s > 0):
         raise ValueError("chirp_reference: need 0 < f0_Hz < f1_Hz and a positive duration")
     beta = math.log(f1_Hz / f0_Hz) / duration_s
@@ -224,8 +239,33 @@ def chirp_reference(f0_Hz: float, f1_Hz: float, duration_s: float, acceleration_
         t = np.asarray(t, dtype=float)
         f = f0_Hz * np.exp(beta * t)
         phase = TAU * f0_Hz * (np.exp(beta * t) - 1.0) / beta
-        amp = np.minimum(acceleration_m_per_s2 / (TAU * f) ** 2, max_amplitude_m)
+        free = acceleration_m_per_s2 / (TAU * f) ** 2
+        amp = free / np.sqrt(1.0 + (free / max_amplitude_m) ** 2)
         return centre_m + _fade(t, ramp_s) * amp * np.sin(phase)
+    return ref
+
+
+def traverse_reference(speed_m_per_s: float, half_stroke_m: float, duration_s: float, corner_s: float = 0.15,
+                       rate_Hz: float = 1000.0, ramp_s: float = 0.5, centre_m: float = 0.0,
+                       extra: Callable | None = None) -> Callable:
+    """x_ref(t): back and forth over +-``half_stroke_m`` at ``speed_m_per_s``, the reversals rounded
+    over ``corner_s`` (a Hann-window average of the triangle), faded in over ``ramp_s``, plus an
+    optional ``extra`` reference (a small broadband motion superimposed while the axis slides)."""
+    if not (speed_m_per_s > 0 and half_stroke_m > 0 and duration_s > 0):
+        raise ValueError("traverse_reference: speed, half stroke and duration must be positive")
+    n = int(math.ceil(duration_s * rate_Hz)) + 2
+    t = np.arange(n) / rate_Hz
+    period = 4.0 * half_stroke_m / speed_m_per_s
+    ph = (t / period + 0.25) % 1.0
+    tri = np.where(ph < 0.5, -half_stroke_m + 4 * half_stroke_m * ph, 3 * half_stroke_m - 4 * half_stroke_m * ph)
+    w = max(1, int(round(corner_s * rate_Hz)))
+    k = np.hanning(2 * w + 1)
+    smooth = np.convolve(np.pad(tri, (w, w), mode="edge"), k / k.sum(), mode="valid")
+
+    def ref(tt):
+        tt = np.asarray(tt, dtype=float)
+        out = centre_m + _fade(tt, ramp_s) * np.interp(tt, t, smooth)
+        return out + (extra(tt) if extra is not None else 0.0)
     return ref
 
 

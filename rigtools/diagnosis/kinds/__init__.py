@@ -5,7 +5,8 @@ from .shaker_frame import ShakerFrame
 from .servo import Servo
 from .axis_friction import AxisFriction
 from .isolation import Isolation
+from .axis_dynamics import AxisDynamics
 
-KINDS = {k.name: k for k in (ShakerStroke(), Mount(), ShakerFrame(), Servo(), AxisFriction(), Isolation(),)}
+KINDS = {k.name: k for k in (ShakerStroke(), Mount(), ShakerFrame(), Servo(), AxisFriction(), Isolation(), AxisDynamics(),)}
 
-__all__ = ["KINDS", "ShakerStroke", "Mount", "ShakerFrame", "Servo", "AxisFriction", "Isolation"]
+__all__ = ["KINDS", "ShakerStroke", "Mount", "ShakerFrame", "Servo", "AxisFriction", "Isolation", "AxisDynamics"]
