@@ -12,24 +12,30 @@ it was taken with, in two metadata keys:
 
 There is no default: a record without them is refused, naming the key.
 
-Nominal model: the closed-loop design model of the axis, run as the design's
-digital controller runs it.  The continuous part is the lead's
-``closed_loop(d, acceleration_loop=False)`` -- the two-inertia axis with the
-position loop and the viscous compensation closed, inputs a_b and T_ext --
-followed by the top accelerometer's conditioning H_c; the acceleration
-regulator R N of (12) is the design's Tustin filter at the record's rate; the
-torque it computes from sample k is held from sample k + 1 (one sample of
-latency, the design's).  Both channels pass the same conditioning, and
-everything between them is linear, so the conditioning of the base channel
-moves onto the torque path: with b the base reading,
+Nominal model: the closed-loop design model of the axis, run as its digital
+controller runs it (:class:`IsolationLoop`).  The axis is
+:func:`~rigtools.platform.axis_model.base_excited_plant` (paper eq. 8-10 with
+the base as an inertial torque), the top accelerometer's reading its
+conditioning H_c of a_top; both are continuous and sampled exactly, the torque
+held over each sample, the base acceleration interpolated linearly (first-order
+hold).  The controller is the design's (:mod:`rigtools.platform.vibration`) at
+the record's rate: the regulator (12) with its notch by Tustin, pre-warped at
+the notch as :func:`~rigtools.platform.vibration.discrete_controller` makes
+it; the position loop of ``position_gains`` on the encoder, its derivative a
+backward difference through the design's first-order filter; the viscous
+compensation on the encoder speed; the base feedforward on the base reading.
+The total command computed at sample k acts from sample k + 1 (the design's one
+sample of latency).  At low frequency this is ``closed_loop(d)`` (checked by
+the tests); above 10 Hz the latency matters: the paper's loop has a lightly
+damped closed-loop mode near 33 Hz.
 
-    top = E P_a b + H_c E P_T T_ext,    T_ext = -g R N (fed back reading),
+The base acceleration the axis feels is the base reading with its conditioning
+undone (:func:`base_acceleration`: the anti-alias filter's polynomial by
+central differences, the AC coupling by a leaky integration): the encoder's
+position loop responds to the true base motion, not to its conditioned
+reading, so the conditioning cannot simply be moved across the loop.
 
-exact for the sampled loop (P_a, P_T: base and torque to upper-base
-acceleration with the position loop closed; E = 1 in the nominal model).  The
-base reading between samples is interpolated linearly (first-order hold: it
-has passed a 60 Hz anti-alias filter), the torque is held.  The nominal model
-has two free parameters that every real record needs:
+The nominal model has two free parameters that every real record needs:
 
 * ``loop_gain_ratio``: the acceleration loop's gain over the design's (the
   drive's torque constant, the feedback accelerometer's sensitivity and the
@@ -37,10 +43,11 @@ has two free parameters that every real record needs:
 * ``top_gain``: the top channel's sensitivity over the base channel's (two
   accelerometers are never calibrated alike).
 
-A constant offset of the top channel (converter offset) is estimated with
-``top_gain``, by linear least squares inside every evaluation.  The first
-``SETTLE_S`` of the record are left out of the fit: the model starts at rest
-and a record may not.
+A constant offset of the top channel (``top_offset_m_per_s2``, a converter
+offset) is estimated with ``top_gain`` by linear least squares inside every
+evaluation.  The first ``SETTLE_S`` of the record are left out of the fit: the
+model starts at rest and a record may not.  The parameters reported are those
+identified on the first two thirds (the part every model is fitted on).
 
 Causes, each an extension of this loop in the physics of the axis:
 
@@ -48,7 +55,9 @@ Causes, each an extension of this loop in the physics of the axis:
   accelerometer (a flexible upper base or sensor mount): the sensor reads
   E a_top with E(s) = (2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2), the
   absolute transmissibility of a base-excited mode; both the loop and the
-  record see it.
+  record see it.  Sought from 5 Hz to ``RESONANCE_REACH`` times the top of the
+  excited band (beyond, it changes the band by less than 1/REACH^2), damping
+  ratio 0.005-0.15 (a mode, not a low-pass).
 * ``time-delay`` (``delay_s``): latency beyond the design's one sample
   (computation, a converter), in the loop only: the record is sampled before
   it.  Fractions of a sample are held exactly (the interval's two parts).
@@ -63,7 +72,12 @@ Causes, each an extension of this loop in the physics of the axis:
 
 Judgement (:class:`~rigtools.diagnosis.engine.TimeSeriesKind`): every model is
 fitted on the first two thirds by simulation from the base reading and judged
-by its simulation over the whole record, on the last third.
+by its simulation over the whole record, on the last third.  A model whose loop
+is unstable is no model of a record (the loop would have run away): the fit
+refuses it.  The held-out residual is examined against the base reading and the
+design's torque command; friction at the axis's reversals (not in this
+catalogue: the ``axis-friction`` and ``axis-dynamics`` kinds' business) shows
+there as structure that no cause explains.
 
 Refusals: records shorter than ``MIN_DURATION_S`` or ``MIN_SAMPLES``, sampled
 outside ``MIN_RATE_HZ``..``MAX_RATE_HZ``, without the ``axis``/``design`` keys,
@@ -75,7 +89,7 @@ have).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import control as ct
 import numpy as np
@@ -83,14 +97,14 @@ from scipy import signal
 from scipy.linalg import expm
 from scipy.optimize import least_squares
 
-from ...platform.parameters import AxisParameters, axis as platform_axis
+from ...platform.parameters import axis as platform_axis
 from ...platform.axis_model import base_excited_plant
-from ...platform.vibration import (Conditioning, VibrationDesign, acceleration_controller, closed_loop, conditioning,
+from ...platform.vibration import (Conditioning, VibrationDesign, acceleration_controller, conditioning,
                                    improved_design, paper_design, position_gains)
 from ...records import Record
 from ..engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind
 
-__all__ = ["Isolation", "IsolationLoop", "DESIGNS", "design_for", "LoopCauses"]
+__all__ = ["Isolation", "IsolationLoop", "LoopCauses", "DESIGNS", "design_for", "base_acceleration", "loop_for"]
 
 TAU = 2 * math.pi
 
@@ -223,8 +237,7 @@ class IsolationLoop:
       through the compensation filter), the base feedforward on the base reading;
     * the sum held from one controller sample later (``latency_s``), clipped if a limit is given.
 
-    The structure is checked against the design model ``closed_loop(d)`` (continuous) at
-    low frequency when the loop is built.
+    At low frequency it is the design model ``closed_loop(d)`` (the tests check it).
     """
 
     def __init__(self, design: VibrationDesign, dt: float):
