@@ -21,7 +21,13 @@ parts:
       - file: notebooks/07_rig_evaluation
       - file: notebooks/08_linear_mount
 
-  # Part II, "The platform", goes here (caption: The platform; numbered: true).
+  - caption: The platform
+    numbered: true
+    chapters:
+      - file: notebooks/09_platform_axis_model
+      - file: notebooks/12_vibration_control
+      - file: notebooks/13_friction_compensation_position
+
   # Part III, "When the model is wrong", goes here (caption: When the model is wrong;
   # numbered: true): the diagnosis, its statistics, bring your own data.
 
