@@ -18,6 +18,7 @@ from .frame import FrameRig, InverterMotor, ReferenceExciter
 from .servo import ServoHardware, VirtualServo
 from .platform_friction import FRICTION_CLEAN_RIG, FRICTION_OFFSET_RIG, FRICTION_X_RIG
 from .platform import PlatformHardware, VirtualPlatformAxis, sweep_base
+from .platform_axis import axis_belt_record, axis_clean_record, axis_x_record
 
 __all__ = ["DATASETS", "Dataset", "STROKE_RIG", "write_all"]
 
@@ -203,6 +204,21 @@ DATASETS = (
             "flexible upper base); any such mode below about 110 Hz would make the paper's loop unstable (seed 45).",
             lambda: _isolation_record("y sweep 3-50 Hz, the top accelerometer on a 130 Hz mode", 45, f1_Hz=50.0,
                                       resonance_Hz=130.0, resonance_zeta=0.05)),
+    Dataset("platform/axis_x.csv",
+            "Chapter 11's identification experiment on the x axis (two inertias on its 48 Hz belt, its "
+            "direction-dependent Stribeck friction, a current sensor reading 1.5 N high, 2 um encoder on the motor, "
+            "PID at 1 kHz): traverses of +-40 mm at 50 mm/s with a 30 Hz broadband motion of 0.15 mm rms, 8 s "
+            "(seed 61).",
+            axis_x_record),
+    Dataset("platform/axis_belt.csv",
+            "The same experiment on the y axis (45 Hz belt, its friction, no sensor offset), the broadband motion "
+            "up to 40 Hz and 0.2 mm rms (seed 62).",
+            axis_belt_record),
+    Dataset("platform/axis_clean.csv",
+            "A rigid axis without friction (the x axis's inertia on a stiff coupling, viscous drag 133 N s/m) "
+            "following a 0.3-3.1 Hz multisine of 30 mm under the same PID: a record on which the diagnosis must "
+            "find nothing (seed 63).",
+            axis_clean_record),
 )
 
 

@@ -48,7 +48,8 @@ from ..records import Record, make_record
 
 __all__ = ["Drive", "PositionController", "AxisHardware", "AxisRun", "HammerTest", "VirtualAxis",
            "NO_FRICTION", "multisine_reference", "chirp_reference", "random_reference", "traverse_reference",
-           "friction_from_forces"]
+           "friction_from_forces", "identification_reference", "X_AXIS", "BELT_AXIS", "CLEAN_AXIS",
+           "axis_x_record", "axis_belt_record", "axis_clean_record"]
 
 TAU = 2.0 * math.pi
 N_SUB_LOOP = 20
@@ -522,3 +523,44 @@ class VirtualAxis:
             slid.append(stop)
         return HammerTest(np.arange(n) / sample_rate_Hz, np.array(forces), np.array(accels), float(sample_rate_Hz),
                           float(pretrigger_s), sensing, float(sliding_speed_rad_s), float(t0), np.array(slid))
+
+
+# --- the records of data/platform ----------------------------------------------------------
+
+def identification_reference(duration_s: float = 8.0, speed_m_per_s: float = 0.05, half_stroke_m: float = 0.04,
+                             wiggle_Hz: float = 30.0, wiggle_rms_m: float = 1.5e-4, seed: int = 0) -> Callable:
+    """The identification experiment of Chapter 11: traverses at constant speed with a small broadband
+    motion on top, so that the axis slides (friction on its sliding branch, as in the hammer test) while
+    the force carries frequencies up to and beyond the belt's."""
+    wiggle = random_reference(wiggle_Hz, wiggle_rms_m, duration_s, seed=seed)
+    return traverse_reference(speed_m_per_s, half_stroke_m, duration_s, extra=wiggle)
+
+
+#: The x axis as the parameter set has it (its belt, its direction-dependent Stribeck friction) with a
+#: current sensor that reads 1.5 N high.
+X_AXIS = AxisHardware(axis("x"), drive=Drive(force_offset_N=1.5))
+#: The y axis as the parameter set has it, its current sensor without offset.
+BELT_AXIS = AxisHardware(axis("y"))
+#: An axis without friction or compliance: the x axis's inertia on a stiff coupling, on guides with
+#: viscous drag only (the book's choice for a record the nominal model describes).
+CLEAN_AXIS = AxisHardware(axis("x"), friction=friction_from_forces(axis("x"), 0.0, 0.0, 133.0), rigid=True)
+
+
+def axis_x_record() -> Record:
+    """data/platform/axis_x.csv: the x axis under position control in the identification experiment."""
+    return VirtualAxis(X_AXIS, seed=61).record(identification_reference(seed=61), 8.0,
+                                                title="x axis, traverses at 50 mm/s with a 30 Hz broadband motion")
+
+
+def axis_belt_record() -> Record:
+    """data/platform/axis_belt.csv: the y axis, a broadband motion up to 40 Hz on the traverses."""
+    return VirtualAxis(BELT_AXIS, seed=62).record(
+        identification_reference(wiggle_Hz=40.0, wiggle_rms_m=2.0e-4, seed=62), 8.0,
+        title="y axis, traverses at 50 mm/s with a 40 Hz broadband motion")
+
+
+def axis_clean_record() -> Record:
+    """data/platform/axis_clean.csv: a rigid, viscous axis following a multisine."""
+    return VirtualAxis(CLEAN_AXIS, seed=63).record(
+        multisine_reference([0.3, 0.7, 1.1, 1.7, 2.3, 3.1], 0.03, seed=63), 8.0,
+        title="a rigid viscous axis following a 0.3-3.1 Hz multisine")
