@@ -265,7 +265,9 @@ class VirtualPlatformAxis:
         tq_queue = np.zeros(n * N_SUB + lat + N_SUB)
 
         t_sub = np.arange(n * N_SUB) * h
-        ab_sub = np.asarray(base(t_sub), dtype=float) if base is not None else np.zeros(n * N_SUB)
+        # the base's acceleration held over each substep at its midpoint value (a hold at the
+        # substep's start would feed the plant the base 1/8 ms late)
+        ab_sub = np.asarray(base(t_sub + 0.5 * h), dtype=float) if base is not None else np.zeros(n * N_SUB)
         t = np.arange(n) * dt
         xr = np.asarray(x_ref(t), dtype=float) if x_ref is not None else np.zeros(n)
         # the set-point's acceleration: fed forward as a torque through the axis's inertia, and
