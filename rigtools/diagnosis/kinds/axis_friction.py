@@ -11,8 +11,12 @@ Causes (each an extension; with ``asymmetric-friction`` the nominal parameters
 and ``Ts_Nm`` become those of the positive direction):
 
 * ``stribeck`` (``Ts_Nm``, ``vs_rad_per_s``): the friction rises towards the static
-  level Ts at low speed, ``+ sign(v) (Ts - Tc) exp(-(|v|/vs)^2)`` (the Gaussian law
-  of :mod:`rigtools.platform.friction`), with Ts >= Tc;
+  level Ts at low speed, ``+ sign(v) (Ts - Tc) exp(-(|v|/vs)^delta)``, Ts >= Tc.  The
+  exponent is fitted with vs as a shape parameter in ``DELTA_RANGE`` (the book's law,
+  :mod:`rigtools.platform.friction`, fixes it at 2; measured curves fall off faster or
+  more slowly, and a fixed shape would leave their tails as structure that other
+  causes then try to explain); it is reported among the extended model's parameters
+  as ``delta``;
 * ``asymmetric-friction`` (``Tc_neg_Nm``, ``c_neg_Nms``, ``Ts_neg_Nm``): the negative
   direction has its own Coulomb level, slope and (with ``stribeck``) hump; without
   ``stribeck`` there is no hump and ``Ts_neg_Nm`` equals ``Tc_neg_Nm``;
@@ -24,7 +28,11 @@ speed; an asymmetry of the slopes makes that difference grow with |v| and one of
 the humps makes it change at low speed.  A difference of the Coulomb levels alone
 is, in steady-torque data, exactly an offset, and the catalogue reports it as the
 simpler ``torque-offset``: ``asymmetric-friction`` counts as no effect unless its
-slopes (or its humps) differ by more than ``MIN_ASYMMETRY_SIGMAS`` standard errors.
+slopes (or humps) differ by ``MIN_ASYMMETRY_SIGMAS`` standard errors or it predicts
+the held-out rows significantly better than the same model with an offset in its
+place (the engine's test and thresholds).  Both are judged with a Stribeck hump in
+the model when the record can identify one, so that a hump not yet found does not
+hide a difference of slopes.
 In a model with both, the offset carries the difference of levels (``Tc_neg_Nm``
 equals ``Tc_Nm``) and the asymmetry the rest; the engine's pruning then keeps
 whichever the data need (an offset found first is dropped once the asymmetry
@@ -48,23 +56,32 @@ of one sign, ``stribeck`` not on one whose speeds span less than a decade.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import lsq_linear, minimize_scalar
+from scipy.optimize import minimize, minimize_scalar
 
 from ...records import Record
-from ..engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind
+from ..engine import ALPHA, MIN_REDUCTION, CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind
+from ..statistics import Improvement, improvement_test
 from .mount import WeightedValidated
 
 __all__ = ["AxisFriction", "MIN_ASYMMETRY_SIGMAS", "STRIBECK_DELTA", "RELATIVE_ERROR", "TORQUE_NOISE_NM"]
 
-#: The Stribeck exponent of the catalogue (:data:`rigtools.platform.friction.DELTA`).
+#: The Stribeck exponent of the book's law (:data:`rigtools.platform.friction.DELTA`), where
+#: the shape is not fitted.
 STRIBECK_DELTA = 2.0
-#: Standard errors by which the slopes or humps of the two directions must differ for an
-#: asymmetry to be more than an offset.
-MIN_ASYMMETRY_SIGMAS = 3.0
+#: The range of the hump's exponent delta, a shape parameter fitted with vs (real Stribeck
+#: curves fall off more slowly or faster than the Gaussian), and the grid its search starts on.
+DELTA_RANGE = (1.0, 3.0)
+DELTA_GRID = (1.0, 1.4, 2.0, 2.8)
 #: The error model that weights the rows: the friction's own scatter from run to run, relative,
 #: and the noise of a torque reading averaged over a run.
 RELATIVE_ERROR = 0.01
 TORQUE_NOISE_NM = 5e-4
+#: The least height, relative to the hump, at which the slowest row of a direction must still see
+#: the hump for that direction's rows to identify it.
+HUMP_SUPPORT = 0.1
+#: Standard errors by which the slopes or humps of the two directions differ, above which an
+#: asymmetry is more than an offset even where it does not predict significantly better.
+MIN_ASYMMETRY_SIGMAS = 4.0
 #: The least spread of speeds (largest |v| over smallest) to test a Stribeck hump.
 MIN_STRIBECK_DECADES = 1.0
 
@@ -79,11 +96,11 @@ class _Fit(FittedModel):
         self.names = names
 
 
-def _columns(causes, v, vs):
-    """Regressor columns of the model (linear given vs) and their names."""
+def _columns(causes, v, vs, delta=STRIBECK_DELTA):
+    """Regressor columns of the model (linear given vs and delta) and their names."""
     pos = v > 0
     s = np.sign(v)
-    e = np.exp(-(np.abs(v) / vs) ** STRIBECK_DELTA)
+    e = np.exp(-(np.abs(v) / vs) ** delta)
     asym = "asymmetric-friction" in causes
     cols, names = [], []
     offset = "torque-offset" in causes
@@ -155,6 +172,7 @@ class AxisFriction(TableKind):
         rel = self._metadata_number(record, "relative_error", RELATIVE_ERROR)
         data = {"v": v, "y": T, "w": 1.0 / np.sqrt(noise ** 2 + (rel * T) ** 2)}
         self._data = data
+        self._validations = {}
         return data
 
     @staticmethod
@@ -206,19 +224,76 @@ class AxisFriction(TableKind):
         return tuple(c for c in AxisFriction.causes if c in causes)
 
     @staticmethod
-    def _solve_linear(causes, v, y, w, vs):
-        phi, names = _columns(causes, v, vs)
+    def _solve_linear(causes, v, y, w, vs, delta):
+        """Weighted least squares of the linear parameters given vs and delta.
+
+        The humps are bounded to ``0 <= h <= 2 max|T|`` (a hump is a rise of the friction) by an
+        active set: a hump outside is fixed at its bound and the rest solved again.  A hump the
+        rows hardly reach (it has decayed below ``HUMP_SUPPORT`` of its height at the slowest
+        row of its direction, as on a fold that holds out a direction's slow rows) is not
+        identified by them: a direction's hump then takes the other's, and a hump neither
+        direction supports is zero.
+        """
+        phi, names = _columns(causes, v, vs, delta)
+        support = np.max(np.abs(phi), axis=0)
+        t_max = float(np.max(np.abs(y)))
         phi, y = phi * w[:, None], y * w
-        lower = np.full(len(names), -np.inf)
-        for i, n in enumerate(names):
-            if n in ("h", "h_neg"):
-                lower[i] = 0.0
-        scale = np.linalg.norm(phi, axis=0)
-        scale[scale == 0] = 1.0
-        res = lsq_linear(phi / scale, y, bounds=(lower * scale, np.full(len(names), np.inf)), method="bvls")
-        beta = res.x / scale
+        idx = {n: i for i, n in enumerate(names)}
+        tie = None
+        fixed: dict[int, float] = {}
+        if "h_neg" in idx:
+            weak = [n for n in ("h", "h_neg") if support[idx[n]] < HUMP_SUPPORT]
+            if len(weak) == 2:
+                fixed.update({idx["h"]: 0.0, idx["h_neg"]: 0.0})
+            elif weak:
+                tie = (idx["h"], idx["h_neg"])
+        elif "h" in idx and support[idx["h"]] < HUMP_SUPPORT:
+            fixed[idx["h"]] = 0.0
+        design = phi
+        if tie is not None:
+            # one shared hump: the column of h carries both, h_neg follows it
+            design = phi.copy()
+            design[:, tie[0]] += design[:, tie[1]]
+            fixed[tie[1]] = 0.0
+        humps = [idx[n] for n in ("h", "h_neg") if n in idx]
+        for _ in range(len(humps) + 1):
+            free = [i for i in range(len(names)) if i not in fixed]
+            rhs = y - sum((design[:, i] * b for i, b in fixed.items()), np.zeros_like(y))
+            sol, *_ = np.linalg.lstsq(design[:, free], rhs, rcond=None)
+            beta = np.zeros(len(names))
+            beta[free] = sol
+            for i, b in fixed.items():
+                beta[i] = b
+            out = {i: (0.0 if beta[i] < 0 else 2.0 * t_max) for i in humps
+                   if i not in fixed and not 0.0 <= beta[i] <= 2.0 * t_max}
+            if not out:
+                break
+            fixed.update(out)
+        if tie is not None:
+            beta[tie[1]] = beta[tie[0]]
         r = y - phi @ beta
         return beta, names, float(r @ r), phi
+
+    def _stribeck_shape(self, causes, data, v, y, w, start):
+        """vs and delta of the hump: a grid over (log vs, delta) refined by Nelder-Mead, the linear
+        parameters solved inside (variable projection); from a start, both are kept."""
+        a = np.abs(data["v"])
+        lo, hi = np.log(a.min()), np.log(0.3 * a.max())
+
+        def sse(lv, dl):
+            return self._solve_linear(causes, v, y, w, np.exp(lv), dl)[2]
+
+        if start is not None and np.isfinite(start[0]):
+            # a fold keeps the shape of the fit to the whole record: refitted on a fold, the hump's
+            # speed can wander to where the fold has no rows, and its height with it
+            return float(start[0]), float(start[1])
+        grid = [(lv, dl) for lv in np.linspace(lo, hi, 14) for dl in DELTA_GRID]
+        costs = [sse(lv, dl) for lv, dl in grid]
+        x0 = np.array(grid[int(np.argmin(costs))])
+        opt = minimize(lambda x: sse(x[0], x[1]), x0, method="Nelder-Mead", bounds=[(lo, hi), DELTA_RANGE],
+                       options={"xatol": 2e-3, "fatol": 1e-9 * max(min(costs), 1e-30), "maxiter": 120})
+        x = opt.x if opt.fun <= min(costs) else x0
+        return float(np.exp(x[0])), float(x[1])
 
     def fit(self, causes, data, part=None, start=None) -> FittedModel:
         causes = self._canonical(causes)
@@ -226,27 +301,11 @@ class AxisFriction(TableKind):
         v, y, w = d["v"], d["y"], d["w"]
         if y.size <= 2 + 3 * ("asymmetric-friction" in causes) + 2 * ("stribeck" in causes):
             raise NotIdentifiable(f"{y.size} rows are too few for the model with {list(causes) or 'no causes'}")
-        vs = None
+        vs, delta = None, None
         if "stribeck" in causes:
-            a = np.abs(data["v"])
-            lo, hi = np.log(0.5 * a.min()), np.log(0.3 * a.max())
-            sse = lambda lv: self._solve_linear(causes, v, y, w, np.exp(lv))[2]
-            if start is not None:
-                center = np.log(start[0])
-                grid = np.linspace(max(lo, center - 1.0), min(hi, center + 1.0), 7)
-            else:
-                grid = np.linspace(lo, hi, 25)
-            costs = [sse(g) for g in grid]
-            i = int(np.argmin(costs))
-            a_, b_ = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-            if b_ > a_:
-                opt = minimize_scalar(sse, bounds=(a_, b_), method="bounded", options={"xatol": 1e-3})
-                lv = opt.x if opt.fun <= costs[i] else grid[i]
-            else:
-                lv = grid[i]
-            vs = float(np.exp(lv))
-        beta, names, sse_, phi = self._solve_linear(causes, v, y, w, vs if vs is not None else 1.0)
-        dof = max(y.size - len(names) - (vs is not None), 1)
+            vs, delta = self._stribeck_shape(causes, data, v, y, w, start)
+        beta, names, sse_, phi = self._solve_linear(causes, v, y, w, vs or 1.0, delta or STRIBECK_DELTA)
+        dof = max(y.size - len(names) - 2 * (vs is not None), 1)
         sigma2 = sse_ / dof
         cov = sigma2 * np.linalg.pinv(phi.T @ phi)
         se = dict(zip(names, np.sqrt(np.maximum(np.diag(cov), 0.0))))
@@ -255,6 +314,7 @@ class AxisFriction(TableKind):
         if "stribeck" in causes:
             params["Ts_Nm"] = b["Tc"] + b["h"]
             params["vs_rad_per_s"] = vs
+            params["delta"] = delta
         if "asymmetric-friction" in causes:
             tc_neg = b.get("Tc_neg", b["Tc"])
             params["Tc_neg_Nm"] = tc_neg
@@ -263,10 +323,10 @@ class AxisFriction(TableKind):
         if "torque-offset" in causes:
             params["T0_Nm"] = b["T0"]
         params = {k: float(val) for k, val in params.items()}
-        theta = np.concatenate([[vs if vs is not None else np.nan], beta])
+        theta = np.concatenate([[vs or np.nan, delta or np.nan], beta])
 
-        def predict(dd, beta=beta, vs=vs, causes=causes):
-            ph, _ = _columns(causes, dd["v"], vs if vs is not None else 1.0)
+        def predict(dd, beta=beta, vs=vs or 1.0, delta=delta or STRIBECK_DELTA, causes=causes):
+            ph, _ = _columns(causes, dd["v"], vs, delta)
             return ph @ beta
 
         return _Fit(causes, params, predict, theta, se, cov, names)
@@ -275,7 +335,7 @@ class AxisFriction(TableKind):
         i, j = fitted.names.index(a), fitted.names.index(b)
         cov = fitted.covariance
         var = cov[i, i] + cov[j, j] - 2 * cov[i, j]
-        diff = fitted.theta[1 + i] - fitted.theta[1 + j]
+        diff = fitted.theta[2 + i] - fitted.theta[2 + j]
         return float(abs(diff) / np.sqrt(var)) if var > 0 else (np.inf if diff else 0.0)
 
     def asymmetry_sigmas(self, fitted: _Fit) -> float:
@@ -285,10 +345,47 @@ class AxisFriction(TableKind):
             z = max(z, self._difference_sigmas(fitted, "h", "h_neg"))
         return z
 
+    def _validated(self, causes, data):
+        key = (id(data["y"]), self._canonical(causes))
+        if key not in self._validations:
+            if len(self._validations) > 64:
+                self._validations.clear()
+            self._validations[key] = self.validate(causes, data)
+        return self._validations[key]
+
+    def _judged(self, causes, data):
+        """``causes`` with ``asymmetric-friction``, and with ``stribeck`` if the record can identify it:
+        a hump the model lacks leaves a residual that hides a difference of slopes."""
+        judge = set(causes) | {"asymmetric-friction"}
+        if self.not_identifiable("stribeck", data) is None:
+            judge.add("stribeck")
+        return self._canonical(tuple(judge))
+
+    def beyond_offset(self, causes, data) -> tuple[float, Improvement]:
+        """Is the asymmetry of a model with ``causes`` more than an offset?  Returns the standard
+        errors by which its slopes (or humps) differ and the held-out improvement over the same
+        model with ``torque-offset`` in the asymmetry's place (both as :meth:`_judged`)."""
+        judge = self._judged(causes, data)
+        alt = tuple((set(judge) - {"asymmetric-friction"}) | {"torque-offset"})
+        with_asym, without = self._validated(judge, data), self._validated(alt, data)
+        extra = 1 + ("stribeck" in judge)          # Tc_neg, c_neg (and h_neg) against T0
+        z = self.asymmetry_sigmas(self.fit(judge, data))
+        return z, improvement_test(without.error, with_asym.error, extra)
+
     def no_effect(self, cause, fitted):
         if cause == "asymmetric-friction":
-            # a difference of levels alone is an offset: torque-offset says it with one parameter
-            return self.asymmetry_sigmas(fitted) < MIN_ASYMMETRY_SIGMAS
+            # a difference of levels alone is an offset, which torque-offset says with one
+            # parameter: the slopes or humps must differ, or the asymmetry predict better
+            # than an offset in its place
+            z, gain = self.beyond_offset(fitted.causes, self._data)
+            fitted.beyond_offset = (z, gain)
+            return z < MIN_ASYMMETRY_SIGMAS and not gain.significant(ALPHA, MIN_REDUCTION)
+        if cause == "torque-offset" and "asymmetric-friction" not in fitted.causes:
+            # where the slopes or humps of the directions plainly differ, the difference between
+            # them is an asymmetry, which carries any difference of levels too
+            if self.not_identifiable("asymmetric-friction", self._data) is None:
+                z, _ = self.beyond_offset(tuple(c for c in fitted.causes if c != "torque-offset"), self._data)
+                return z >= MIN_ASYMMETRY_SIGMAS
         if cause == "stribeck":
             p = fitted.parameters
             hump = max(p["Ts_Nm"] - p["Tc_Nm"], p.get("Ts_neg_Nm", 0.0) - p.get("Tc_neg_Nm", 0.0))
@@ -342,8 +439,10 @@ class AxisFriction(TableKind):
                     f"{diff[:, 1].max():.3g}) from {diff[0, 0]:.3g} to {diff[-1, 0]:.3g} rad/s: "
                     if diff.shape[0] >= 2 else "")
             return f"{seen}both directions are shifted alike, and an offset {cut}"
-        z = self.asymmetry_sigmas(fitted)
+        judged = getattr(fitted, "beyond_offset", None)
+        than = (f"the slopes or humps of the directions differ by {judged[0]:.0f} standard errors; "
+                if judged is not None else "")
         seen = (f"T(+v) - |T(-v)| is {diff[0, 1]:.3g} N m at {diff[0, 0]:.3g} rad/s and {diff[-1, 1]:.3g} N m at "
                 f"{diff[-1, 0]:.3g} rad/s, " if diff.shape[0] >= 2 else "")
-        return (f"{seen}a difference between the directions that changes with speed (slopes or humps apart by "
-                f"{z:.0f} standard errors), which no offset makes; direction-dependent friction {cut}")
+        return (f"{seen}a difference between the directions that changes with speed, which no offset makes; "
+                f"{than}direction-dependent friction {cut}")
