@@ -41,11 +41,15 @@ import control as ct
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..plotting import COLORS, LINESTYLES, PlotHandle
 from ..spectra import amplitude_spectrum
+from .axis_model import axis_state_space
+from .parameters import AxisParameters
 
 __all__ = ["HammerError", "FRF", "Peak", "Damping", "ModalFit", "frf_h1", "acceleration_spectrum",
            "correct_sensor", "prevalent_frequency", "antiresonance", "half_power_damping", "modal_fit",
-           "belt_stiffness", "inertia_ratio"]
+           "belt_stiffness", "inertia_ratio", "model_accelerance", "linearised_modes", "plot_hits",
+           "plot_spectrum", "plot_frf", "plot_accelerance"]
 
 TAU = 2.0 * math.pi
 
@@ -391,3 +395,134 @@ def inertia_ratio(frequency_Hz: float, antiresonance_Hz: float) -> float:
     if not 0 < antiresonance_Hz < frequency_Hz:
         raise HammerError("inertia_ratio: the anti-resonance must lie below the resonance")
     return float((frequency_Hz / antiresonance_Hz) ** 2 - 1.0)
+
+
+# --- the model's side: the accelerance of eq. (10) with the motor torque-free ----------------
+
+def model_accelerance(p: AxisParameters, f_Hz, c_Nms: float | None = None) -> np.ndarray:
+    """a_top / F [(m/s^2)/N] of the two-inertia axis, eq. (10), for a force F on the upper base
+    (a torque r F on the screw) with the motor torque-free; ``c_Nms`` replaces the viscous
+    coefficient (the local slope of the friction where the axis slides)."""
+    q = p if c_Nms is None else p.with_(c_Nms=float(c_Nms))
+    sys = axis_state_space(q)
+    f = np.asarray(f_Hz, dtype=float)
+    h = np.ravel(sys[3, 1](2j * np.pi * f))           # theta'' / T_d
+    return q.r_m_per_rad ** 2 * h
+
+
+def linearised_modes(p: AxisParameters, c_Nms: float | None = None) -> dict[str, float]:
+    """The belt mode of eq. (10) (motor torque-free) from its eigenvalues: natural frequency [Hz]
+    and damping ratio, with the viscous coefficient ``c_Nms`` if given."""
+    q = p if c_Nms is None else p.with_(c_Nms=float(c_Nms))
+    wn, zeta, _ = ct.damp(axis_state_space(q), doprint=False)
+    i = int(np.argmax(wn))
+    return {"frequency_Hz": float(wn[i] / TAU), "zeta": float(zeta[i])}
+
+
+# --- figures ------------------------------------------------------------------------------
+
+def plot_hits(time, force, acceleration, axes=None, window_s=(0.0, 0.4), hit: int | None = None) -> PlotHandle:
+    """The hammer's force and the upper base's acceleration against time (paper Fig. 7): every hit
+    in grey, ``hit`` (default the first) in black.  Returns a handle with lines (force, acceleration)
+    of the hit drawn in black."""
+    f = _hits(force, "force", "plot_hits")
+    a = _hits(acceleration, "acceleration", "plot_hits")
+    t = np.asarray(time, dtype=float)
+    if axes is None:
+        import matplotlib.pyplot as plt
+        fig, axes = plt.subplots(2, 1, figsize=(7.0, 4.8), sharex=True)
+    ax_f, ax_a = axes
+    k = 0 if hit is None else int(hit)
+    for row_f, row_a in zip(f, a):
+        ax_f.plot(1e3 * t, row_f, color="#b0b0b0", lw=0.8)
+        ax_a.plot(1e3 * t, row_a, color="#b0b0b0", lw=0.8)
+    (lf,) = ax_f.plot(1e3 * t, f[k], color=COLORS["measured"], lw=1.2)
+    (la,) = ax_a.plot(1e3 * t, a[k], color=COLORS["measured"], lw=1.0)
+    ax_f.set_ylabel("hammer force [N]")
+    ax_a.set_ylabel("acceleration [m/s$^2$]")
+    ax_a.set_xlabel("time [ms]")
+    ax_a.set_xlim(1e3 * window_s[0], 1e3 * window_s[1])
+    return PlotHandle(ax_f.figure, (ax_f, ax_a), (lf, la))
+
+
+def plot_spectrum(f_Hz, amplitude, ax=None, f_max: float = 150.0, mark_Hz: float | None = None) -> PlotHandle:
+    """The acceleration's peak amplitude spectrum (paper Fig. 8), with the prevalent frequency marked."""
+    import matplotlib.pyplot as plt
+    if ax is None:
+        _, ax = plt.subplots()
+    f = np.asarray(f_Hz, dtype=float)
+    keep = f <= f_max
+    (line,) = ax.plot(f[keep], np.asarray(amplitude)[keep], color=COLORS["measured"], lw=1.2)
+    texts = []
+    if mark_Hz is not None:
+        ax.axvline(mark_Hz, color=COLORS["reference"], ls=":", lw=1.2)
+        texts.append(ax.annotate(f"{mark_Hz:.1f} Hz", xy=(mark_Hz, ax.get_ylim()[1] * 0.9), xytext=(6, 0),
+                                 textcoords="offset points", color=COLORS["reference"]))
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("amplitude [m/s$^2$]")
+    ax.set_xlim(0, f_max)
+    return PlotHandle(ax.figure, (ax,), (line,), tuple(texts))
+
+
+def plot_frf(frf: FRF, axes=None, models: dict | None = None, band_Hz=(20.0, 90.0), raw: FRF | None = None,
+             fit: ModalFit | None = None) -> PlotHandle:
+    """|H1| with the coherence below it on ``band_Hz``; ``models`` {label: (f, H)} drawn in the house
+    colours, ``raw`` the FRF before the sensor's correction, ``fit`` the modal fit on its band."""
+    import matplotlib.pyplot as plt
+    if axes is None:
+        fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.0), sharex=True, height_ratios=(3, 1))
+    ax_h, ax_c = axes
+    f = frf.frequency_Hz
+    keep = (f >= band_Hz[0]) & (f <= band_Hz[1])
+    lines = []
+    if raw is not None:
+        (l0,) = ax_h.plot(f[keep], np.abs(raw.H[keep]), color="#a0a0a0", lw=1.0, label="measured, uncorrected")
+        lines.append(l0)
+    (l1,) = ax_h.plot(f[keep], np.abs(frf.H[keep]), color=COLORS["measured"], lw=1.4, label="measured H1")
+    lines.append(l1)
+    for label, (fm, hm) in (models or {}).items():
+        key = label.split()[0].lower()
+        (lm,) = ax_h.plot(fm, np.abs(hm), color=COLORS.get(key, COLORS["nominal"]),
+                          ls=LINESTYLES.get(key, "-"), lw=1.4, label=label)
+        lines.append(lm)
+    if fit is not None:
+        ff = np.linspace(*fit.band_Hz, 400)
+        (lf,) = ax_h.plot(ff, np.abs(fit(ff)), color=COLORS["extended"], ls="--", lw=1.4, label="modal fit")
+        lines.append(lf)
+    ax_h.set_yscale("log")
+    ax_h.set_ylabel("|a / F| [(m/s$^2$)/N]")
+    ax_h.legend()
+    (lc,) = ax_c.plot(f[keep], frf.coherence[keep], color=COLORS["measured"], lw=1.2)
+    lines.append(lc)
+    ax_c.set_ylim(0.0, 1.05)
+    ax_c.set_ylabel("coherence [-]")
+    ax_c.set_xlabel("frequency [Hz]")
+    ax_c.set_xlim(*band_Hz)
+    return PlotHandle(ax_h.figure, (ax_h, ax_c), tuple(lines))
+
+
+def plot_accelerance(p: AxisParameters, belt_Hz: float = 48.0, belt_damping: float = 0.02, measured: FRF | None = None,
+                     c_Nms: float | None = None, ax=None, band_Hz=(20.0, 90.0)) -> PlotHandle:
+    """The model's accelerance with the belt at ``belt_Hz`` and ``belt_damping`` (the inertias fixed),
+    against a measured FRF: the static figure and the widget of the chapter."""
+    import matplotlib.pyplot as plt
+    if ax is None:
+        _, ax = plt.subplots()
+    q = p.with_(belt_frequency_Hz=float(belt_Hz), belt_damping=float(belt_damping))
+    f = np.linspace(band_Hz[0], band_Hz[1], 800)
+    lines = []
+    if measured is not None:
+        keep = (measured.frequency_Hz >= band_Hz[0]) & (measured.frequency_Hz <= band_Hz[1])
+        (lm,) = ax.plot(measured.frequency_Hz[keep], np.abs(measured.H[keep]), color=COLORS["measured"], lw=1.4,
+                        label="measured H1")
+        lines.append(lm)
+    (ln,) = ax.plot(f, np.abs(model_accelerance(q, f, c_Nms)), color=COLORS["nominal"], lw=1.4,
+                    label=f"model: belt {belt_Hz:.1f} Hz, zeta {belt_damping:.3f}")
+    lines.append(ln)
+    ax.set_yscale("log")
+    ax.set_ylim(0.01, 1.0)
+    ax.set_xlim(*band_Hz)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("|a / F| [(m/s$^2$)/N]")
+    ax.legend(loc="upper left")
+    return PlotHandle(ax.figure, (ax,), tuple(lines))

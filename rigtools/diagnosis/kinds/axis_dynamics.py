@@ -70,10 +70,11 @@ import numpy as np
 from scipy import signal
 from scipy.optimize import least_squares, lsq_linear, minimize_scalar
 
+from ...plotting import COLORS, PlotHandle
 from ...records import Record
 from ..engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind, Validated
 
-__all__ = ["AxisDynamics", "belt_filter"]
+__all__ = ["AxisDynamics", "belt_filter", "plot_held_out_force"]
 
 TAU = 2.0 * math.pi
 _ORDER = ("coulomb", "force-offset", "stribeck", "spring", "belt-resonance")
@@ -597,22 +598,55 @@ class AxisDynamics(TimeSeriesKind):
         return False
 
     def evidence(self, cause, fitted, before: list[Structure], gain):
+        """One sentence: what the residual showed and what the cause did to it (the cause's numbers are
+        the finding's own, refitted with the final model)."""
         by = {s.regressor: s for s in before}
-        p = fitted.parameters
         cut = f"cuts the held-out rms error of the force by {100 * gain.reduction:.0f} % (p = {gain.p_value:.1g})"
         if cause == "coulomb":
             s = by["the direction of motion"]
-            return (f"the force the model leaves over steps with the direction of motion ({100 * s.r_squared:.0f} % "
-                    f"of it follows sign v); Coulomb friction of {p['Fc_N']:.3g} N {cut}")
+            return (f"the force the model leaves over steps with the direction of motion (sign v explains "
+                    f"{100 * s.r_squared:.0f} % of it); a friction of constant size against the motion {cut}")
         if cause == "force-offset":
-            return (f"the force holds a constant {p['F0_N']:+.3g} N that moves nothing; an offset {cut}")
+            return f"the force holds a constant part that moves nothing; an offset {cut}"
         if cause == "stribeck":
-            return (f"the friction is higher near rest: {p['Fs_N']:.3g} N at breakaway, falling over "
-                    f"{1e3 * p['vs_m_per_s']:.3g} mm/s; a Stribeck term {cut}")
+            return f"the friction is higher near rest than at speed; a Stribeck term {cut}"
         if cause == "spring":
             s = by["the position"]
-            return (f"the force the model leaves over follows the position ({100 * s.r_squared:.0f} % explained); "
-                    f"a spring of {p['k_N_per_m']:.4g} N/m {cut}")
-        return (f"force and motor position are not one mass apart: the upper base swings on the belt at "
-                f"{p['f_Hz']:.3g} Hz against the motor ({100 * p['screw_ratio']:.0f} % of the mass on the screw side; "
-                f"free-free, with the motor torque-free, {p['free_Hz']:.3g} Hz); the two-inertia axis {cut}")
+            return (f"the force the model leaves over follows the position (a cubic in x explains "
+                    f"{100 * s.r_squared:.0f} % of it); a spring {cut}")
+        return (f"force and motor position are not one mass apart: the screw side swings on the belt against the "
+                f"motor (with the motor torque-free, the free-free mode is at {fitted.parameters['free_Hz']:.3g} Hz); "
+                f"the two-inertia axis {cut}")
+
+
+def plot_held_out_force(result, ax=None, window_s: float | None = 1.0) -> PlotHandle:
+    """The filtered force on the held-out part (the judged output), the nominal and the extended
+    model's predictions, over the first ``window_s`` of it (None: all).  ``result`` is a
+    :class:`~rigtools.diagnosis.engine.Diagnosis` of this kind."""
+    import matplotlib.pyplot as plt
+    data = result.data
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.0, 3.6))
+    kind = AxisDynamics()
+    test = kind.held_out(data)
+    t = data["t"][data["keep"][test]]
+    keep = np.ones(t.size, dtype=bool) if window_s is None else t <= t[0] + window_s
+    t = t[keep]
+    # the samples left out (at rest, at reversals) are gaps, not lines
+    gap = np.r_[False, np.diff(t) > 1.5 * np.median(np.diff(t))]
+
+    def broken(y):
+        return np.where(gap, np.nan, y[keep])
+
+    lines = [ax.plot(t, result.nominal_validation.y[keep], ls="none", marker=".", ms=3,
+                     color=COLORS["measured"], label="measured (filtered)")[0],
+             ax.plot(t, broken(result.nominal_validation.y_hat), color=COLORS["nominal"], lw=1.2,
+                     label=f"nominal, fit {result.nominal_fit_percent:.1f} %")[0]]
+    if result.findings:
+        lines.append(ax.plot(t, broken(result.extended_validation.y_hat), color=COLORS["extended"], lw=1.2,
+                             label=f"extended ({' + '.join(result.extended_causes)}), fit "
+                                   f"{result.extended_fit_percent:.1f} %")[0])
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("force [N]")
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, fontsize=8.5)
+    return PlotHandle(ax.figure, (ax,), tuple(lines))
