@@ -20,7 +20,7 @@ from rigtools.platform.axis_model import belt_modes  # noqa: E402
 from rigtools.platform.parameters import axis  # noqa: E402
 from rigtools.platform.vibration import conditioning  # noqa: E402
 from rigtools.records import make_record  # noqa: E402
-from rigtools.virtual_rig.platform_axis import (CLEAN_AXIS, NO_FRICTION, X_AXIS, AxisHardware, Drive,  # noqa: E402
+from rigtools.virtual_rig.platform_axis import (CLEAN_AXIS, AxisHardware, Drive,  # noqa: E402
                                                 PositionController, VirtualAxis, chirp_reference,
                                                 friction_from_forces, multisine_reference, traverse_reference)
 

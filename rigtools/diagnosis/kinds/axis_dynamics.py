@@ -6,61 +6,79 @@ under closed-loop position control.  The nominal model is the rigid axis
 
     M x'' + c x' = F                                   (``M_kg``, ``c_Ns_per_m``)
 
-written in the **inverse-dynamics form** DESIGN section 5 allows: the force is
-predicted from the measured motion, and a model is judged by that prediction
-on the last third of the record after fitting on the first two thirds.
+in the **inverse-dynamics form** DESIGN section 5 allows: the force is predicted
+from the measured motion.  Every model is fitted on the first two thirds of the
+samples kept (below) and judged on the last third.
 
-Derivatives and filtering.  The encoder quantises the position (2 um counts on
-the platform), so x'' by differences is noise above a few tens of Hz.  Position
-and force pass through the same zero-phase low-pass L (a Butterworth run
-forwards and backwards, ``filter_Hz`` = min(100 Hz, fs/5)), the velocity and
-acceleration are differences of L[x], and every regressor is filtered by L as
-well, including those that are nonlinear in the motion (sign v):
-L[F] = M L[x''] + c L[x'] + F_c L[sign x'] + ... holds exactly for the
-linear-in-parameters models, so filtering costs no bias.  The judged output
-``y`` is L[F].
+Derivatives and the band.  The encoder quantises the position, so x'' by
+differences is noise at high frequency, and noise in a regressor biases least
+squares toward zero by its share of the regressor's power (errors in variables).
+Position and force pass through the same zero-phase low-pass L (a 2nd-order
+Butterworth run forwards and backwards), whose corner ``filter_Hz`` is the
+highest frequency, up to min(100 Hz, fs/5), at which the counts' noise in the
+acceleration, (2 pi f)^4 q^2 / (6 fs) a hertz, holds at most 0.1 % of the
+acceleration's power below it.  Velocity and acceleration are five-point
+differences of L[x]; every regressor is filtered by L too, those nonlinear in
+the motion (sign v) included, so that L[F] = M L[x''] + c L[x'] + F_c L[sign x']
++ ... holds for the linear-in-parameters models.  The judged output ``y`` is L[F].
 
-Closed loop.  Under position control the force is the controller's answer to
-the position error, so the force noise of one instant moves the axis later and
-the position's quantisation noise enters the force; with a non-causal filter the
-regressors at t contain a trace of the force noise at t.  Least squares is then
-biased by the share of the noise in the filter's band, noise power over
-excitation power there: with the force's excitation in band (a reference to
-follow) and the 2 um counts it is below a per cent of M (the hidden-effect
-tests measure it on closed-loop records).  An instrument (the reference) would
-remove it but a record does not hold the reference; judging on held-out data
-guards the diagnosis against what bias remains.
+The force's lag.  A drive's current and its encoder are not read at quite the
+same instant, and the current a sample holds was applied over the interval
+before it: each model fits the force's lag to the motion (within +-1.5 samples,
+a linear phase applied to its regressors) as a nuisance, so that no cause is
+credited with fixing the timing.
 
-At rest friction is indeterminate (anything within the static level holds the
-axis), so samples where the filtered speed is below ``rest`` (2 % of the speed's
-95th percentile, at least 20 counts a second) are left out, with 10 ms on each
-side, as are the filter's settling at both ends.
+Closed loop.  Under position control the force answers the position error, so
+the force's noise at one instant moves the axis later, and with a non-causal
+filter the regressors at t carry a trace of the noise at t.  Least squares is
+then biased by the noise's share of the band, small when the excitation (the
+reference the loop follows) dominates it; a record does not hold the reference,
+so an instrumental variable is not at hand, and the held-out judgement guards
+against what bias remains.  The hidden-effect tests run on closed-loop records.
+
+Samples left out (the same for every model).  At rest friction is indeterminate
+(anything within the static level holds the axis): samples slower than 2 % of
+the speed's 95th percentile (at least 20 counts a second) go, with 10 ms on each
+side.  Within 1 mm of a reversal, on both sides, a compliance between motor and
+screw winds up against static friction while the screw stands (the platform's
+belt takes 0.3 mm): those go too.  And the filter's settling at both ends.
+
+Held-out errors are taken every fs / (2 filter_Hz) samples, where the filtered
+noise of a correct model is close to independent; the kind declares them
+uncorrelated, and the engine's tests count them so.
 
 Causes (each an extension of the nominal model; friction acts on the screw):
 
 * ``coulomb`` (``Fc_N``): Coulomb friction F_c sign(v);
 * ``force-offset`` (``F0_N``): a constant in the force that moves nothing (the
-  current sensor's offset, an unbalanced weight, the asymmetry of a Coulomb
-  level between the directions: F_c+ and F_c- are F_c sign v plus
-  (F_c+ - F_c-) / 2);
+  current sensor's offset, an unbalanced weight, a friction level higher in one
+  direction: F_c+ and F_c- are F_c sign v plus (F_c+ - F_c-) / 2);
 * ``stribeck`` (``Fs_N``, ``vs_m_per_s``): the static level Fs at rest falling to
   the Coulomb level, sign(v) (Fs - F_c) exp(-(v/vs)^2); without ``coulomb`` in the
   model F_c = 0 (full-film lubrication, friction vanishing with speed);
 * ``spring`` (``k_N_per_m``): a spring on the upper base (a pneumatic balance,
   a cable), k (x - x_mean) about the record's mean position; a rest position
   elsewhere adds a constant force, which is reported as ``force-offset``;
-* ``belt-resonance`` (``f_Hz``; internal ``screw_ratio``, ``zeta``): the
-  encoder reads the motor and the force is the motor's, so a compliant belt
+* ``belt-resonance`` (``f_Hz``; internal ``free_Hz``, ``screw_ratio``, ``zeta``):
+  the encoder reads the motor and the force is the motor's, so a compliant belt
   puts the two-inertia axis of eq. (8) between them.  With the screw side a
-  share rho of the mass, the belt stiffness k = w0^2 rho (1 - rho) M for the
-  free-free mode w0 = 2 pi f_Hz and its damping zeta, the upper base follows the
-  motor through G(s) = (c_b s + k) / (rho M s^2 + (c + c_b) s + k), and the force is
+  share rho >= 1/2 of the mass, the belt stiffness k = w0^2 rho (1 - rho) M for
+  the free-free mode w0 (``free_Hz``) and its damping zeta, the upper base
+  follows the motor through G(s) = (c_b s + k) / (rho M s^2 + (c + c_b) s + k),
+  and the force is
 
-      F = M (1 - rho) x_m'' + G [M rho x_m'' + c x_m'] + G f(v_s) + F0,
+      F = M (1 - rho) x_m'' + G [M rho x_m'' + c x_m'] + G f(v) + F0,
 
-  f the friction and spring forces at the screw, v_s = G x_m' (F/x_m has its
-  zero at the free-free mode and its pole at w0 sqrt(1 - rho), the screw side on
-  the belt against a held motor).  The same model is the hammer test's.
+  f the friction and spring forces at the screw.  G's pole, w0 sqrt(1 - rho) =
+  sqrt(k / J*), is the screw side swinging on the belt against the motor (the
+  locked-motor frequency of :func:`rigtools.platform.axis_model.belt_modes`);
+  it is what a position-controlled record determines, and it is ``f_Hz``.
+  The free-free frequency, which the hammer test measures, needs rho as well,
+  which such a record determines only roughly: it is reported, not asserted.
+
+No effect: a friction level or offset below 1 % of the force's rms, a spring
+whose force over the record's travel is below that, a belt whose frequency lies
+beyond the band or whose fit runs to rho = 1/2.
 """
 from __future__ import annotations
 
@@ -305,9 +323,6 @@ class AxisDynamics(TimeSeriesKind):
                         "as a share of the mass, and f_Hz cannot be identified (2 % are needed)")
         return None
 
-    def combinable(self, causes):
-        return True
-
     # held-out errors, taken every ``step``-th sample: the filtered noise of a correct model is then
     # close to independent (its band is the filter's), so the tests count them as independent
     correlated = False
@@ -424,7 +439,6 @@ class AxisDynamics(TimeSeriesKind):
         if key in cache and start is None:
             return cache[key]
         rows = np.arange(m)
-        v95 = data["v95"]
         if "stribeck" in causes or "belt-resonance" in causes:
             nl = self._nonlinear(causes, data, rows)
         else:
@@ -462,8 +476,6 @@ class AxisDynamics(TimeSeriesKind):
         model = FittedModel(causes, params, predict, theta)
         model.cost = cost
         model.nonlinear = model_nl
-        model.rows = m
-        model.v95 = v95
         model.filter_Hz = data["filter_Hz"]
         model.force_rms = float(np.std(data["y"]))
         model.travel_std = float(np.std(data["x"][data["keep"]]))
