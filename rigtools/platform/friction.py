@@ -47,7 +47,7 @@ import numpy as np
 
 from ..identification.nls import fit_curve
 from ..identification.regression import linear_regression
-from .parameters import Friction
+from .parameters import AXES, Friction
 
 __all__ = [
     "DELTA",
@@ -157,7 +157,8 @@ class FrictionAlongStroke:
     centre [m]: how misalignment makes the friction change along the stroke.
 
     ``a1_per_m`` and ``a2_per_m2`` come from :func:`fit_along_stroke`; their standard errors
-    are kept for the record (zero when the factor is set by hand).
+    are kept for the record (zero when the factor is set by hand).  The factor is meant for
+    the stroke, |x| <= 0.1 m.
     """
 
     a1_per_m: float = 0.0
@@ -172,28 +173,42 @@ class FrictionAlongStroke:
         return 1.0 + self.a1_per_m * x + self.a2_per_m2 * x * x
 
 
-def fit_along_stroke(x_m, breakaway_Nm) -> FrictionAlongStroke:
-    """Fit ``|T_break| = T_0 (1 + a1 x + a2 x^2)`` to breakaway torques at several positions.
+def _along_model(theta, d):
+    level = np.where(d["sign"] > 0, theta[0], theta[1])
+    return level * (1.0 + theta[2] * d["x"] + theta[3] * d["x"] ** 2)
 
-    The breakaway torques of both directions may be pooled: the factor is common to the
-    whole law.  Linear regression of ``|T|`` on ``[1, x, x^2]`` (thesis 4.36), the factor's
-    coefficients the ratios to the constant, their standard errors by the delta method.
+
+def fit_along_stroke(x_m, breakaway_Nm) -> FrictionAlongStroke:
+    """Fit ``|T_break| = Ts_dir (1 + a1 x + a2 x^2)`` to signed breakaway torques at several positions.
+
+    The factor is common to both directions (misalignment loads the nut and guides whichever
+    way the axis moves); each direction keeps its own static level.  Nonlinear least squares
+    (:func:`rigtools.identification.nls.fit_curve`) with standard errors from its covariance.
     """
     x = _speeds(x_m, "fit_along_stroke").ravel()
-    t = np.abs(_speeds(breakaway_Nm, "fit_along_stroke")).ravel()
+    t = _speeds(breakaway_Nm, "fit_along_stroke").ravel()
     if x.shape != t.shape:
         raise ValueError(f"fit_along_stroke: {x.size} positions but {t.size} breakaway torques")
+    if np.any(t == 0):
+        raise ValueError("fit_along_stroke: a breakaway torque of zero has no direction")
     distinct = np.unique(np.round(x, 6)).size
     if distinct < 4:
         raise ValueError(f"fit_along_stroke: {distinct} distinct positions cannot identify a1_per_m and "
                          "a2_per_m2 with their errors; breakaway tests at 4 positions at least are needed")
-    reg = linear_regression(np.column_stack([np.ones_like(x), x, x * x]), t, names=("T0", "b1", "b2"))
-    t0, b1, b2 = reg.theta
-    if not t0 > 0:
-        raise ValueError("fit_along_stroke: the fitted static friction at the centre is not positive")
-    g = np.array([[-b1 / t0 ** 2, 1 / t0, 0.0], [-b2 / t0 ** 2, 0.0, 1 / t0]])
-    cov = g @ reg.covariance @ g.T
-    return FrictionAlongStroke(float(b1 / t0), float(b2 / t0), float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1])))
+    sign = np.sign(t)
+    d = {"x": x, "sign": sign}
+    start = [float(np.mean(np.abs(t[sign > 0]))) if np.any(sign > 0) else 1.0,
+             float(np.mean(np.abs(t[sign < 0]))) if np.any(sign < 0) else 1.0, 0.0, 0.0]
+    names = ("Ts_pos", "Ts_neg", "a1_per_m", "a2_per_m2")
+    if not (np.any(sign > 0) and np.any(sign < 0)):
+        # one direction only: its level, the other unused
+        fit = fit_curve(lambda th, dd: _along_model([th[0], th[0], th[1], th[2]], dd), d, np.abs(t),
+                        [max(start[0], start[1]), 0.0, 0.0], names=("Ts", "a1_per_m", "a2_per_m2"))
+        se = fit.std_errors
+        return FrictionAlongStroke(float(fit.x[1]), float(fit.x[2]), float(se[1]), float(se[2]))
+    fit = fit_curve(_along_model, d, np.abs(t), start, names=names)
+    se = fit.std_errors
+    return FrictionAlongStroke(float(fit.x[2]), float(fit.x[3]), float(se[2]), float(se[3]))
 
 
 # --- constant-velocity tests (Fig. 5) --------------------------------------------------------
@@ -292,10 +307,11 @@ def breakaway_torque(time_s, torque_Nm, motor_angle_rad, threshold_rad_per_s: fl
     Motion is detected on the motor encoder: the speed over ``window_s`` (the angle's change
     over that time) exceeds ``threshold_rad_per_s``.  The threshold must lie above the speed at
     which the ramp winds up the belt before the screw moves (ramp rate over the belt's
-    stiffness, 0.17 rad/s for 0.2 N m/s on the x axis) and below the speed the axis reaches
-    within a few milliseconds of breaking away.  The breakaway torque is the torque read at
-    the start of the window in which motion is first seen, averaged over the window before
-    it (the ramp is slow, so the average lags by half a window only).
+    stiffness, 0.17 rad/s for 0.2 N m/s on the x axis).  A Stribeck law is flat at rest, so
+    the axis gathers speed slowly once it breaks away and the threshold is crossed some
+    20 ms late; the onset is taken where the speed last stood within a quarter of the
+    threshold of the creep before (the median speed up to the detection), and the
+    breakaway torque is the reading averaged over the window ending there.
     """
     caller = "breakaway_torque"
     t = np.asarray(time_s, dtype=float).ravel()
@@ -325,9 +341,15 @@ def breakaway_torque(time_s, torque_Nm, motor_angle_rad, threshold_rad_per_s: fl
     if start < n:
         raise ValueError(f"{caller}: the axis moved in the first {window_s:g} s: it was not at rest when the "
                          "ramp began")
-    before = q[start - n:start + 1]
+    # the onset: back from the detection to where the speed last stood at the creep of the ramp
+    # winding up the belt (the median speed before), plus a quarter of the threshold
+    creep = float(np.median(speed[:start]))
+    calm = np.flatnonzero(np.abs(speed[:start + 1] - creep) <= 0.25 * threshold_rad_per_s)
+    onset = int(calm[-1]) + n if calm.size else start   # the window ending there still shows no motion
+    onset = min(onset, start + n)
+    before = q[max(onset - n, 0):onset + 1]
     direction = int(np.sign(speed[start]))
-    return Breakaway(float(np.mean(before)), float(t[start]), start, direction)
+    return Breakaway(float(np.mean(before)), float(t[onset]), onset, direction)
 
 
 # --- the Stribeck curve (Fig. 6) -------------------------------------------------------------
@@ -462,12 +484,21 @@ def fit_stribeck(v, T, breakaway_Nm=None, delta: float = DELTA, weights: str = "
     theta = fit.x
     # identifiability of the hump: vs must be seen in the data, not pushed to a bound
     hump = max(theta[1] - theta[0], theta[4] - theta[3])
-    if hump > 0 and (theta[6] <= 1.01 * lower[6] or theta[6] >= 0.99 * upper[6]):
-        raise ValueError(f"{caller}: vs_rad_per_s cannot be identified: the fit puts it at a bound "
-                         f"({theta[6]:.3g} rad/s); the tests need speeds where the friction falls from the "
-                         f"static level (the slowest here is {vmin:.3g} rad/s)")
-    se = dict(zip(_FRICTION_FIELDS, fit.std_errors))
-    return StribeckFit(Friction(*theta), se, fit.covariance, float(delta), fit.fit_percent, fit.residual, yy.size)
+    se_vs = float(fit.std_errors[6])
+    at_bound = theta[6] <= 1.01 * lower[6] or theta[6] >= 0.99 * upper[6]
+    # how much a relative change of vs changes any measured torque (the hump must reach the rows)
+    step = 1e-4 * theta[6]
+    up = theta.copy()
+    up[6] += step
+    seen = float(np.max(np.abs(_stribeck_model(up, d) - _stribeck_model(theta, d)))) * theta[6] / step
+    blind = seen < 1e-3 * float(np.max(np.abs(yy)))
+    if hump > 0 and (at_bound or blind or not np.isfinite(se_vs) or se_vs > 0.5 * theta[6]):
+        raise ValueError(f"{caller}: vs_rad_per_s cannot be identified ({theta[6]:.3g} +- {se_vs:.2g} rad/s); "
+                         "the tests need speeds where the friction falls from the static level (the slowest "
+                         f"here is {vmin:.3g} rad/s)")
+    se = {k: float(e) for k, e in zip(_FRICTION_FIELDS, fit.std_errors)}
+    return StribeckFit(Friction(*map(float, theta)), se, fit.covariance, float(delta), fit.fit_percent,
+                       fit.residual, yy.size)
 
 
 # --- compensation (Section V.B) ----------------------------------------------------------------
@@ -509,7 +540,7 @@ def compensation_torque(v, friction: Friction, x=None, *, v_band_rad_per_s: floa
     w = _speeds(v, "compensation_torque")
     edge = np.where(w >= 0, v_band_rad_per_s, -v_band_rad_per_s)
     inside = np.abs(w) < v_band_rad_per_s
-    t = np.where(inside, (w / v_band_rad_per_s) * friction_torque(edge, friction, delta=delta),
+    t = np.where(inside, (np.abs(w) / v_band_rad_per_s) * friction_torque(edge, friction, delta=delta),
                  friction_torque(w, friction, delta=delta))
     if along_stroke is not None:
         if x is None:
@@ -558,13 +589,15 @@ def plot_constant_velocity(v, T, fit: ViscousFit | None = None, ax=None) -> "Plo
     return P.PlotHandle(fig, (ax,), tuple(lines))
 
 
-def plot_breakaway(runs, breakaways=None, labels=None, axes=None) -> "PlotHandle":
-    """Fig. 4: breakaway tests -- the ramped torque (top) and the motor angle (bottom) against time.
+def plot_breakaway(runs, breakaways=None, labels=None, axes=None, window_s: float = 0.01,
+                   threshold_rad_per_s: float | None = 1.0) -> "PlotHandle":
+    """Fig. 4: breakaway tests -- the ramped torque (top) and the motor encoder's speed over
+    ``window_s`` (bottom) against time, the detection threshold dashed.
 
     ``runs`` are objects with ``time_s``, ``torque_Nm`` and ``motor_angle_rad`` arrays (e.g. the
     virtual rig's breakaway runs); ``breakaways`` the :class:`Breakaway` of each, marked.
-    Returns a PlotHandle with ``axes`` = (torque, angle) and ``lines`` = the torque lines, then
-    the angle lines.
+    Magnitudes are drawn, so both directions share the axes.  Returns a PlotHandle with
+    ``axes`` = (torque, speed) and ``lines`` = the torque lines, then the speed lines.
     """
     P = _plotting()
     import matplotlib.pyplot as plt
@@ -573,31 +606,41 @@ def plot_breakaway(runs, breakaways=None, labels=None, axes=None) -> "PlotHandle
     if not runs:
         raise ValueError("plot_breakaway: no runs to draw")
     if axes is None:
-        fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.6), sharex=True)
+        fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.6), sharex=True, gridspec_kw=dict(height_ratios=[1.3, 1.0]))
     fig = axes[0].figure
-    labels = labels or [None] * len(runs)
+    labels = list(labels) if labels is not None else [None] * len(runs)
     cycle = ["#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9"]
-    tlines, alines = [], []
+    tlines, slines = [], []
+    top = 0.0
     for i, run in enumerate(runs):
         col = cycle[i % len(cycle)]
-        t = np.asarray(run.time_s)
-        (lt,) = axes[0].plot(t, np.abs(run.torque_Nm), color=col, lw=1.2, label=labels[i])
-        (la,) = axes[1].plot(t, 1e3 * np.abs(np.asarray(run.motor_angle_rad) - run.motor_angle_rad[0]),
-                             color=col, lw=1.2)
+        t = np.asarray(run.time_s, dtype=float)
+        th = np.asarray(run.motor_angle_rad, dtype=float)
+        h = float(np.median(np.diff(t)))
+        n = max(1, int(round(window_s / h)))
+        speed = np.abs(th[n:] - th[:-n]) / (n * h)
+        (lt,) = axes[0].plot(t, np.abs(run.torque_Nm), color=col, lw=1.1, label=labels[i])
+        (ls,) = axes[1].plot(t[n:], speed, color=col, lw=1.1)
         tlines.append(lt)
-        alines.append(la)
+        slines.append(ls)
         if breakaways is not None and breakaways[i] is not None:
             b = breakaways[i]
-            axes[0].plot([b.time_s], [abs(b.torque_Nm)], ls="none", marker="v", ms=8, color=col,
-                         mec="black", zorder=4)
+            axes[0].plot([b.time_s], [abs(b.torque_Nm)], ls="none", marker="v", ms=8, color=col, mec="black",
+                         zorder=4)
             axes[1].axvline(b.time_s, color=col, lw=0.8, ls=":")
+        top = max(top, float(np.max(np.abs(run.torque_Nm))))
+    if threshold_rad_per_s is not None:
+        axes[1].axhline(threshold_rad_per_s, color=P.COLORS["reference"], ls="--", lw=1.2,
+                        label=f"threshold {threshold_rad_per_s:g} rad/s")
+        axes[1].set_ylim(0.0, 4.0 * threshold_rad_per_s)
+        axes[1].legend(loc="upper left")
+    axes[0].set_ylim(0.0, 1.15 * top)
     axes[0].set_ylabel("|motor torque| [N m]")
-    axes[1].set_ylabel("|motor angle| [mrad]")
+    axes[1].set_ylabel("|encoder speed| [rad/s]")
     axes[1].set_xlabel("time [s]")
-    axes[1].set_yscale("symlog", linthresh=100.0)
-    if any(labels):
+    if any(lab is not None for lab in labels):
         axes[0].legend(loc="upper left")
-    return P.PlotHandle(fig, tuple(axes), tuple(tlines + alines))
+    return P.PlotHandle(fig, tuple(axes), tuple(tlines + slines))
 
 
 def plot_stribeck_curve(friction: Friction | None = None, *, measured=None, breakaway_Nm=None,
@@ -690,9 +733,13 @@ def plot_compensation(friction: Friction, v_band_rad_per_s: float = V_BAND_RAD_P
     return P.PlotHandle(fig, (ax,), tuple(lines))
 
 
-def plot_stribeck_explorer(Tc_pos_Nm: float = 0.12, Ts_pos_Nm: float = 0.20, c_pos_Nms: float = 1.5e-3,
-                           Tc_neg_Nm: float = 0.09, Ts_neg_Nm: float = 0.15, c_neg_Nms: float = 1.2e-3,
-                           vs_rad_per_s: float = 4.0, delta: float = DELTA,
+_X = AXES["x"].friction
+
+
+def plot_stribeck_explorer(Tc_pos_Nm: float = _X.Tc_pos_Nm, Ts_pos_Nm: float = _X.Ts_pos_Nm,
+                           c_pos_Nms: float = _X.c_pos_Nms, Tc_neg_Nm: float = _X.Tc_neg_Nm,
+                           Ts_neg_Nm: float = _X.Ts_neg_Nm, c_neg_Nms: float = _X.c_neg_Nms,
+                           vs_rad_per_s: float = _X.vs_rad_per_s, delta: float = DELTA,
                            v_band_rad_per_s: float = V_BAND_RAD_PER_S) -> "PlotHandle":
     """The figure of the chapter's widget: a Stribeck curve over +-150 rad/s (left) and near
     zero with its compensation torque (right), from the friction parameters as numbers.

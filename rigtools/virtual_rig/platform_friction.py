@@ -78,7 +78,9 @@ class BreakawayRun:
 @dataclass(frozen=True)
 class ConstantVelocityRuns:
     """Per run: set speed, mean encoder speed and mean torque reading over the window, the
-    window's span along the stroke, and the run's true friction factor."""
+    window's span along the stroke, and (truths the rig knows, a laboratory would not) the run's
+    friction factor, whether the screw stuck during the window and the rms of the screw's speed
+    over it relative to the set speed."""
 
     set_speed: np.ndarray
     v: np.ndarray
@@ -86,6 +88,7 @@ class ConstantVelocityRuns:
     window_m: np.ndarray           # (runs, 2): window start and end position
     run_factor: np.ndarray
     stick_slip: np.ndarray         # bool: the screw stuck during the window
+    screw_speed_spread: np.ndarray # rms deviation of the screw's speed / the set speed
 
 
 @dataclass(frozen=True)
@@ -135,9 +138,9 @@ class FrictionTestRig:
         return np.sign(w) * (tc + (ts - tc) * np.exp(-(np.abs(w) / vs) ** self.delta)) + c * w
 
     def _simulate(self, n_ticks, x0_m, run_factor, command, rng, record=False):
-        """Step every run for ``n_ticks`` controller samples; ``command(k, theta_enc, state)`` gives
-        the torque commands.  Returns the encoder angle and the torque reading per tick (runs x ticks)
-        and whether each run stuck, per tick."""
+        """Step every run for ``n_ticks`` controller samples; ``command(k, theta_enc)`` gives the
+        torque commands.  Returns, per run and tick, the encoder angle, the torque reading, whether
+        the screw stuck and the screw's speed."""
         p = self.axis
         f = self.friction_law
         n = x0_m.size
@@ -151,12 +154,15 @@ class FrictionTestRig:
         ph = rng.uniform(0, TAU, 3)
         X = np.zeros((n, 4))
         X[:, 3] = rng.uniform(0, TAU, n)      # the motor's angle at rest: where the cogging is
-        X[:, 2] = X[:, 3]                     # belt relaxed
+        # at rest the belt carries the cogging torque (the screw sticks against it)
+        cog0 = self.cogging_Nm * (np.sin(6 * X[:, 3] + ph[1]) + 0.5 * np.sin(12 * X[:, 3] + ph[2]))
+        X[:, 2] = X[:, 3] - cog0 / p.k_belt_Nm_per_rad
         th_s0 = X[:, 2].copy()
         stuck = np.ones(n, bool)
         enc = np.zeros((n, n_ticks))
         reading = np.zeros((n, n_ticks))
         stuck_log = np.zeros((n, n_ticks), bool)
+        screw = np.zeros((n, n_ticks))
         noise = rng.normal(0.0, self.torque_noise_Nm, (n_ticks, n))
         tcp, tsp, cp = f.Tc_pos_Nm, f.Ts_pos_Nm, f.c_pos_Nms
         tcn, tsn, cn = f.Tc_neg_Nm, f.Ts_neg_Nm, f.c_neg_Nms
@@ -191,7 +197,8 @@ class FrictionTestRig:
                 X = Xf + np.outer(td, Gd)
                 X[stuck, 0] = 0.0
                 stuck_log[:, k] |= stuck
-        return enc, reading, stuck_log
+            screw[:, k] = X[:, 0]
+        return enc, reading, stuck_log, screw
 
     # -- constant-velocity test (Fig. 5) ----------------------------------------------
     def _plan(self, speeds):
@@ -254,15 +261,16 @@ class FrictionTestRig:
             alpha = np.where(accel, sgn * a, 0.0)
             return kp * (w_ref - state["wf"]) + ki * (th_ref - th_enc) + J * alpha
 
-        enc, reading, stuck = self._simulate(n_ticks, x0, run_factor, command, rng)
+        enc, reading, stuck, screw = self._simulate(n_ticks, x0, run_factor, command, rng)
         rows = np.arange(speeds.size)
         v = (enc[rows, i0 + nw] - enc[rows, i0]) / (nw * dt)
         T = np.array([reading[i, i0[i]:i0[i] + nw[i]].mean() for i in rows])
         slip = np.array([stuck[i, i0[i]:i0[i] + nw[i]].any() for i in rows])
+        spread = np.array([np.std(screw[i, i0[i]:i0[i] + nw[i]]) / abs(speeds[i]) for i in rows])
         # the window's span along the stroke (centred on the middle by construction)
         half = 0.5 * np.abs(speeds) * nw * dt * r
         win = np.column_stack([-half, half])
-        return ConstantVelocityRuns(speeds, v, T, win, run_factor, slip)
+        return ConstantVelocityRuns(speeds, v, T, win, run_factor, slip, spread)
 
     def constant_velocity_test(self, speeds=None, repeats: int = 1, title: str = "constant-velocity friction test",
                                **metadata) -> Record:
@@ -282,12 +290,16 @@ class FrictionTestRig:
 
     # -- breakaway test (Fig. 4) --------------------------------------------------------
     def breakaway_runs(self, positions_m, directions=(1, -1), ramp_Nm_per_s: float = 0.2,
-                       threshold_rad_per_s: float = 1.0, after_s: float = 0.05) -> list[BreakawayRun]:
-        """One torque ramp from rest at each (position, direction) pair: the axis sits at the
-        position with the belt relaxed, the torque rises at ``ramp_Nm_per_s`` until the encoder
-        speed over 10 ms exceeds ``threshold_rad_per_s``, then drops to zero; recorded until
-        ``after_s`` later."""
-        pos = np.asarray(positions_m, dtype=float).ravel()
+                       threshold_rad_per_s: float = 1.0, after_s: float = 0.05,
+                       repeats: int = 1) -> list[BreakawayRun]:
+        """One torque ramp from rest at each (position, direction) pair, ``repeats`` times (each at
+        another motor angle, so another cogging torque): the axis sits at the position, the
+        torque rises at ``ramp_Nm_per_s`` until the encoder speed over 10 ms exceeds
+        ``threshold_rad_per_s``, then drops to zero; recorded until ``after_s`` later.  Runs are
+        ordered by position, then direction, then repeat."""
+        if int(repeats) < 1:
+            raise ValueError("breakaway test: repeats must be at least 1")
+        pos = np.repeat(np.asarray(positions_m, dtype=float).ravel(), int(repeats))
         dirs = np.asarray(directions, dtype=int).ravel()
         if not np.all(np.isin(dirs, (1, -1))):
             raise ValueError("breakaway test: directions must be +1 or -1")
@@ -295,8 +307,9 @@ class FrictionTestRig:
             raise ValueError(f"breakaway test: positions must lie within +-{self.axis.stroke_m} m")
         if not ramp_Nm_per_s > 0:
             raise ValueError("breakaway test: the ramp must be positive")
-        xx, dd = np.meshgrid(pos, dirs, indexing="ij")
-        xx, dd = xx.ravel(), dd.ravel()
+        xx, dd = np.meshgrid(np.asarray(positions_m, dtype=float).ravel(), dirs, indexing="ij")
+        xx = np.repeat(xx.ravel(), int(repeats))
+        dd = np.repeat(dd.ravel(), int(repeats))
         rng = np.random.default_rng(self.seed + 1)
         run_factor = 1.0 + self.run_to_run * rng.standard_normal(xx.size)
         f = self.friction_law
@@ -317,7 +330,7 @@ class FrictionTestRig:
             ramping = stop < 0
             return np.where(ramping, dd * ramp_Nm_per_s * k * dt, 0.0)
 
-        enc, reading, _ = self._simulate(n_ticks, xx, run_factor, command, rng)
+        enc, reading, _, _ = self._simulate(n_ticks, xx, run_factor, command, rng)
         t = np.arange(n_ticks) * dt
         out = []
         for i in range(xx.size):
