@@ -62,18 +62,25 @@ def test_symmetric_friction_is_coulomb_viscous_without_hump():
 
 # --- the compensation ----------------------------------------------------------------------
 
-def test_compensation_outside_the_band_is_the_law_and_inside_a_ramp():
-    v = np.array([-50.0, -3.0, -1.0, 1.0, 3.0, 50.0])
+def test_compensation_is_the_law_beyond_the_band_nothing_in_the_dead_band_and_a_ramp_between():
+    v = np.array([-50.0, -3.0, -0.6, 0.6, 3.0, 50.0])
     np.testing.assert_allclose(F.compensation_torque(v, X), F.friction_torque(v, X))
-    band = F.V_BAND_RAD_PER_S
-    for w in (0.25, 0.5, 0.9):
-        assert F.compensation_torque(w * band, X) == pytest.approx(w * F.friction_torque(band, X))
-        assert F.compensation_torque(-w * band, X) == pytest.approx(w * F.friction_torque(-band, X))
-    assert F.compensation_torque(0.0, X) == 0.0
-    # continuous at the edges of the band
-    for edge in (band, -band):
-        inside, outside = F.compensation_torque(0.999999 * edge, X), F.compensation_torque(1.000001 * edge, X)
-        assert abs(inside - outside) < 1e-6
+    d, band = F.DEAD_BAND_RAD_PER_S, F.V_BAND_RAD_PER_S
+    for w in (0.0, 0.5 * d, d):
+        assert F.compensation_torque(w, X) == 0.0 and F.compensation_torque(-w, X) == 0.0
+    for frac in (0.25, 0.5, 0.9):
+        w = d + frac * band
+        assert F.compensation_torque(w, X) == pytest.approx(frac * F.friction_torque(w, X))
+        assert F.compensation_torque(-w, X) == pytest.approx(frac * F.friction_torque(-w, X))
+    # continuous at the edges
+    for edge in (d, d + band):
+        for sign in (1, -1):
+            inner = F.compensation_torque(sign * edge * (1 - 1e-7), X)
+            outer = F.compensation_torque(sign * edge * (1 + 1e-7), X)
+            assert abs(inner - outer) < 1e-6
+    # a ramp through zero when there is no dead band: (|v| / band) T_f(v)
+    assert F.compensation_torque(-0.5, X, dead_band_rad_per_s=0.0, v_band_rad_per_s=1.0) == pytest.approx(
+        0.5 * F.friction_torque(-0.5, X))
 
 
 def test_compensation_scalar_path_matches_the_vector_path_and_is_a_float():
@@ -86,6 +93,8 @@ def test_compensation_scalar_path_matches_the_vector_path_and_is_a_float():
     np.testing.assert_allclose(vec, sca, rtol=1e-12, atol=1e-15)
     with pytest.raises(ValueError, match="band"):
         F.compensation_torque(1.0, X, v_band_rad_per_s=0.0)
+    with pytest.raises(ValueError, match="dead_band"):
+        F.compensation_torque(1.0, X, dead_band_rad_per_s=-1.0)
     with pytest.raises(ValueError, match="finite"):
         F.compensation_torque(float("nan"), X)
     with pytest.raises(ValueError, match="position"):

@@ -52,6 +52,7 @@ from .parameters import AXES, Friction
 __all__ = [
     "DELTA",
     "V_BAND_RAD_PER_S",
+    "DEAD_BAND_RAD_PER_S",
     "coulomb_viscous_torque",
     "stribeck_torque",
     "friction_torque",
@@ -75,11 +76,13 @@ __all__ = [
 
 #: The Stribeck exponent of the book (Gaussian, as in Armstrong-Helouvry 1991 and LuGre).
 DELTA = 2.0
-#: Half-width of the band around zero speed in which the compensation ramps linearly.
-#: 1 rad/s of the motor is 1.6 counts of a 10000-count encoder per 1 ms sample: below it a
-#: filtered encoder speed cannot tell the direction reliably, and at it the Gaussian hump
-#: (vs = 4 rad/s) is still at 94 % of the static level.
-V_BAND_RAD_PER_S = 1.0
+#: The compensation's band near zero speed (:func:`compensation_torque`): nothing below the dead
+#: band, then a linear ramp over ``V_BAND_RAD_PER_S`` to the full torque.  0.25 rad/s is 0.8 mm/s of
+#: travel, a quarter of a 10000-count encoder's count per 1 ms sample: the filtered encoder speed
+#: the controller uses resolves it, and at 0.5 rad/s the Gaussian hump (vs = 4 rad/s) is at 98 %
+#: of the static level.
+DEAD_BAND_RAD_PER_S = 0.25
+V_BAND_RAD_PER_S = 0.25
 
 _FRICTION_FIELDS = tuple(f.name for f in fields(Friction))
 
@@ -504,47 +507,54 @@ def fit_stribeck(v, T, breakaway_Nm=None, delta: float = DELTA, weights: str = "
 # --- compensation (Section V.B) ----------------------------------------------------------------
 
 def compensation_torque(v, friction: Friction, x=None, *, v_band_rad_per_s: float = V_BAND_RAD_PER_S,
+                        dead_band_rad_per_s: float = DEAD_BAND_RAD_PER_S,
                         along_stroke: FrictionAlongStroke | None = None, delta: float = DELTA,
                         share: float = 1.0):
     """The friction-compensating motor torque [N m] at screw speed ``v`` [rad/s] (paper Section V.B).
 
-    Outside the band ``|v| >= v_band`` it is ``share`` times the identified friction
-    :func:`friction_torque` (direction-dependent Stribeck); inside it ramps linearly,
-    ``(v / v_band) T_f(+-v_band)``, through zero.  The ramp is the choice for the near-zero
-    band: a compensation that jumps by Ts_pos + Ts_neg as a noisy, filtered encoder speed
-    crosses zero chatters at the controller's 1 kHz and sets up a limit cycle at standstill;
-    the ramp makes it a steep but finite "viscous" term there, continuous everywhere.
-    ``x`` [m] with ``along_stroke`` scales it by the friction's variation along the stroke.
+    ``share g(|v|) T_f(v)``, with T_f the identified direction-dependent Stribeck friction
+    (:func:`friction_torque`) and the near-zero factor
+
+        g = 0 for |v| <= d,   g = (|v| - d) / v_band for d < |v| < d + v_band,   g = 1 beyond,
+
+    ``d = dead_band_rad_per_s``.  Near zero the choice is explicit (Chapter 10): a compensation
+    that jumps by Ts_pos + Ts_neg as a noisy, filtered encoder speed crosses zero chatters at
+    the controller's 1 kHz; a ramp through zero (``d = 0``) is continuous but, at standstill,
+    a negative damping of slope Ts / v_band (0.1 N m s/rad for 1 rad/s, some 70 times the
+    viscous coefficient), which the encoder's noise can drive into a limit cycle of the belt
+    mode; the default is therefore a dead band (no compensation below 0.25 rad/s, where the
+    axis may stick, at 0.8 mm/s) and a ramp to the full torque at 0.5 rad/s, the choice of
+    Chapter 13.  ``x`` [m] with ``along_stroke`` scales it by the friction's variation along the
+    stroke.
 
     Vectorised; a scalar speed (and position) gives a float, cheaply enough for a 1 kHz loop.
     """
     if not v_band_rad_per_s > 0:
         raise ValueError(f"compensation_torque: v_band_rad_per_s must be positive, got {v_band_rad_per_s!r}")
+    if not dead_band_rad_per_s >= 0:
+        raise ValueError(f"compensation_torque: dead_band_rad_per_s must not be negative, got "
+                         f"{dead_band_rad_per_s!r}")
+    if along_stroke is not None and x is None:
+        raise ValueError("compensation_torque: along_stroke needs the position x [m]")
     if np.ndim(v) == 0 and (x is None or np.ndim(x) == 0):
         w = float(v)
         if not math.isfinite(w):
             raise ValueError("compensation_torque: the speed must be finite")
-        f = friction
         a = abs(w)
-        pos = w >= 0
-        tc, ts, c = ((f.Tc_pos_Nm, f.Ts_pos_Nm, f.c_pos_Nms) if pos else (f.Tc_neg_Nm, f.Ts_neg_Nm, f.c_neg_Nms))
-        at = max(a, v_band_rad_per_s)
-        level = tc + (ts - tc) * math.exp(-((at / f.vs_rad_per_s) ** delta)) + c * at
-        t = math.copysign(level, w) * min(a / v_band_rad_per_s, 1.0) if a > 0 else 0.0
+        if a <= dead_band_rad_per_s:
+            return 0.0
+        f = friction
+        tc, ts, c = ((f.Tc_pos_Nm, f.Ts_pos_Nm, f.c_pos_Nms) if w > 0 else (f.Tc_neg_Nm, f.Ts_neg_Nm, f.c_neg_Nms))
+        level = tc + (ts - tc) * math.exp(-((a / f.vs_rad_per_s) ** delta)) + c * a
+        t = math.copysign(level, w) * min((a - dead_band_rad_per_s) / v_band_rad_per_s, 1.0)
         if along_stroke is not None:
-            if x is None:
-                raise ValueError("compensation_torque: along_stroke needs the position x [m]")
             xx = float(x)
             t *= 1.0 + along_stroke.a1_per_m * xx + along_stroke.a2_per_m2 * xx * xx
         return share * t
     w = _speeds(v, "compensation_torque")
-    edge = np.where(w >= 0, v_band_rad_per_s, -v_band_rad_per_s)
-    inside = np.abs(w) < v_band_rad_per_s
-    t = np.where(inside, (np.abs(w) / v_band_rad_per_s) * friction_torque(edge, friction, delta=delta),
-                 friction_torque(w, friction, delta=delta))
+    g = np.clip((np.abs(w) - dead_band_rad_per_s) / v_band_rad_per_s, 0.0, 1.0)
+    t = g * friction_torque(w, friction, delta=delta)
     if along_stroke is not None:
-        if x is None:
-            raise ValueError("compensation_torque: along_stroke needs the position x [m]")
         t = t * along_stroke.factor(np.broadcast_to(np.asarray(x, float), np.shape(t)))
     return share * t
 
@@ -706,9 +716,11 @@ def plot_stribeck_curve(friction: Friction | None = None, *, measured=None, brea
     return P.PlotHandle(fig, (ax,), tuple(lines))
 
 
-def plot_compensation(friction: Friction, v_band_rad_per_s: float = V_BAND_RAD_PER_S, v_max: float = 10.0,
+def plot_compensation(friction: Friction, v_band_rad_per_s: float = V_BAND_RAD_PER_S,
+                      dead_band_rad_per_s: float = DEAD_BAND_RAD_PER_S, v_max: float = 10.0,
                       delta: float = DELTA, ax=None) -> "PlotHandle":
-    """The compensation torque near zero speed against the friction law it compensates.
+    """The compensation torque near zero speed against the friction law it compensates, the band
+    where it is not the full law shaded.
 
     Returns a PlotHandle with ``lines`` = (friction law positive, negative, compensation).
     """
@@ -720,11 +732,14 @@ def plot_compensation(friction: Friction, v_band_rad_per_s: float = V_BAND_RAD_P
         (ln,) = ax.plot(vv, friction_torque(vv, friction, delta=delta), color=P.COLORS["extended"],
                         label="friction law" if sign > 0 else "_nolegend_")
         lines.append(ln)
-    vv = np.linspace(-v_max, v_max, 801)
-    (lc,) = ax.plot(vv, compensation_torque(vv, friction, v_band_rad_per_s=v_band_rad_per_s, delta=delta),
-                    color=P.COLORS["nominal"], ls="--", label=f"compensation (band +-{v_band_rad_per_s:g} rad/s)")
+    vv = np.linspace(-v_max, v_max, 2001)
+    (lc,) = ax.plot(vv, compensation_torque(vv, friction, v_band_rad_per_s=v_band_rad_per_s,
+                                            dead_band_rad_per_s=dead_band_rad_per_s, delta=delta),
+                    color=P.COLORS["nominal"], ls="--",
+                    label=f"compensation (dead band {dead_band_rad_per_s:g}, ramp {v_band_rad_per_s:g} rad/s)")
     lines.append(lc)
-    ax.axvspan(-v_band_rad_per_s, v_band_rad_per_s, color="#e8e8e8", zorder=0)
+    edge = dead_band_rad_per_s + v_band_rad_per_s
+    ax.axvspan(-edge, edge, color="#e8e8e8", zorder=0)
     ax.axhline(0.0, color="#808080", lw=0.8)
     ax.set_xlim(-v_max, v_max)
     ax.set_xlabel("filtered encoder speed v [rad/s]")
@@ -740,7 +755,8 @@ def plot_stribeck_explorer(Tc_pos_Nm: float = _X.Tc_pos_Nm, Ts_pos_Nm: float = _
                            c_pos_Nms: float = _X.c_pos_Nms, Tc_neg_Nm: float = _X.Tc_neg_Nm,
                            Ts_neg_Nm: float = _X.Ts_neg_Nm, c_neg_Nms: float = _X.c_neg_Nms,
                            vs_rad_per_s: float = _X.vs_rad_per_s, delta: float = DELTA,
-                           v_band_rad_per_s: float = V_BAND_RAD_PER_S) -> "PlotHandle":
+                           v_band_rad_per_s: float = V_BAND_RAD_PER_S,
+                           dead_band_rad_per_s: float = DEAD_BAND_RAD_PER_S) -> "PlotHandle":
     """The figure of the chapter's widget: a Stribeck curve over +-150 rad/s (left) and near
     zero with its compensation torque (right), from the friction parameters as numbers.
 
@@ -753,7 +769,8 @@ def plot_stribeck_explorer(Tc_pos_Nm: float = _X.Tc_pos_Nm, Ts_pos_Nm: float = _
                  max(vs_rad_per_s, 1e-3))
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 4.0))
     h1 = plot_stribeck_curve(f, delta=delta, ax=a1, v_max=150.0)
-    h2 = plot_compensation(f, v_band_rad_per_s=v_band_rad_per_s, v_max=max(5.0, 3 * vs_rad_per_s), delta=delta,
+    h2 = plot_compensation(f, v_band_rad_per_s=v_band_rad_per_s, dead_band_rad_per_s=dead_band_rad_per_s,
+                           v_max=max(5.0, 3 * vs_rad_per_s), delta=delta,
                            ax=a2)
     a1.set_title("over the test range")
     a2.set_title("near zero speed")
