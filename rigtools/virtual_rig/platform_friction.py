@@ -137,7 +137,7 @@ class FrictionTestRig:
     def _sliding(self, w, tc, ts, c, vs):
         return np.sign(w) * (tc + (ts - tc) * np.exp(-(np.abs(w) / vs) ** self.delta)) + c * w
 
-    def _simulate(self, n_ticks, x0_m, run_factor, command, rng, record=False):
+    def _simulate(self, n_ticks, x0_m, run_factor, command, rng):
         """Step every run for ``n_ticks`` controller samples; ``command(k, theta_enc)`` gives the
         torque commands.  Returns, per run and tick, the encoder angle, the torque reading, whether
         the screw stuck and the screw's speed."""

@@ -32,11 +32,16 @@ slopes (or humps) differ by ``MIN_ASYMMETRY_SIGMAS`` standard errors or it predi
 the held-out rows significantly better than the same model with an offset in its
 place (the engine's test and thresholds).  Both are judged with a Stribeck hump in
 the model when the record can identify one, so that a hump not yet found does not
-hide a difference of slopes.
-In a model with both, the offset carries the difference of levels (``Tc_neg_Nm``
-equals ``Tc_Nm``) and the asymmetry the rest; the engine's pruning then keeps
-whichever the data need (an offset found first is dropped once the asymmetry
-explains it).
+hide a difference of slopes.  Conversely ``torque-offset`` counts as no effect where
+the slopes or humps differ by that much: the difference between the directions is
+then an asymmetry, which carries any difference of levels too.  In a model with
+both, the offset carries the difference of levels (``Tc_neg_Nm`` equals ``Tc_Nm``) and
+the asymmetry the rest; the engine's pruning then keeps whichever the data need.
+
+Humps are bounded, ``0 <= Ts - Tc <= 2 max|T|``, and a direction whose slowest row sees
+less than ``HUMP_SUPPORT`` of its hump (a fold of the cross-validation that holds out
+that direction's slow rows) takes the other direction's hump; a fold keeps the hump's
+shape (vs, delta) of the fit to the whole record.
 
 Weighting: a row's error is taken as ``sqrt(noise^2 + (relative T)^2)``, an additive
 reading noise (``TORQUE_NOISE_NM``) and a relative scatter of the friction itself from
@@ -56,7 +61,7 @@ of one sign, ``stribeck`` not on one whose speeds span less than a decade.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import minimize, minimize_scalar
+from scipy.optimize import minimize
 
 from ...records import Record
 from ..engine import ALPHA, MIN_REDUCTION, CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind
