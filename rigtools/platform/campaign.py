@@ -90,13 +90,7 @@ def compensation_for(name: str, share: float = 1.0, dead_band_rad_per_s: float =
     v0 = float(dead_band_rad_per_s)
     if not v0 > 0:
         raise ValueError(f"compensation_for: dead_band_rad_per_s must be positive, got {dead_band_rad_per_s!r}")
-
-    def compensation(w: float) -> float:
-        a = abs(w)
-        if a <= v0:
-            return 0.0
-        return share * min((a - v0) / v0, 1.0) * compensation_torque(w, fr, v_band_rad_per_s=1e-3)
-    return compensation
+    return lambda w: compensation_torque(w, fr, dead_band_rad_per_s=v0, v_band_rad_per_s=v0, share=share)
 
 
 def tone_amplitude(t, y, f_Hz: float) -> float:
@@ -127,6 +121,7 @@ class TestResult:
     circle_error_mm_rms: float | None = None
     sweep: tuple | None = None       # (f, ratio) for test 4
     isolation_true: float = float("nan")  # from the true accelerations (no sensor)
+    isolation_rms: float = float("nan")   # rms base over rms top, settled part: harmonics included
 
     @property
     def run(self) -> PlatformRun:
@@ -177,8 +172,9 @@ def run_test(number: int, design: Callable[[str], VibrationDesign] = paper_desig
     if spec.circle:
         ex, ez = tracking_error_m(runs["x"]), tracking_error_m(runs["z"])
         circle = float(1e3 * np.sqrt(np.mean((ex ** 2 + ez ** 2)[m])))
+    iso_rms = float(np.std(run.base[m]) / np.std(run.top[m]))
     return TestResult(spec, design(spec.axis).name, runs, float(iso), float(np.sqrt(np.mean(err ** 2))), circle,
-                      sweep, float(iso_true))
+                      sweep, float(iso_true), iso_rms)
 
 
 def _hardware_for(d: VibrationDesign) -> PlatformHardware:
