@@ -25,6 +25,7 @@ parts:
     numbered: true
     chapters:
       - file: notebooks/09_platform_axis_model
+      - file: notebooks/10_friction
       - file: notebooks/11_natural_frequencies
       - file: notebooks/12_vibration_control
       - file: notebooks/13_friction_compensation_position
