@@ -11,9 +11,9 @@ Stribeck decay the catalogue does not have.
 
 Tolerances: Ts within 25 % (the hump is extrapolated below the slowest speed, and in
 the rig stick-slip at low speed pulls the mean torque below the curve), c_neg within
-12 %, T0 within 10 % or 1 mN m.  In a sweep over ten further master seeds (17-26,
-320 cases) two planted asymmetries were reported as offsets and no clean case gave a
-finding.
+12 %, T0 within 10 % or 1 mN m.  In a sweep over twenty master seeds (this one, 1-3
+and 11-26: 640 cases, 160 clean) two planted asymmetries were reported as offsets, one
+Stribeck record gained an extra offset finding, and no clean case gave a finding.
 """
 import pytest
 

@@ -33,8 +33,9 @@ the held-out rows significantly better than the same model with an offset in its
 place (the engine's test and thresholds).  Both are judged with a Stribeck hump in
 the model when the record can identify one, so that a hump not yet found does not
 hide a difference of slopes.  Conversely ``torque-offset`` counts as no effect where
-the slopes or humps differ by that much: the difference between the directions is
-then an asymmetry, which carries any difference of levels too.  In a model with
+the slopes or humps differ by that much and the asymmetry is itself a significant
+extension of the current model: the difference between the directions is then an
+asymmetry, which carries any difference of levels too.  In a model with
 both, the offset carries the difference of levels (``Tc_neg_Nm`` equals ``Tc_Nm``) and
 the asymmetry the rest; the engine's pruning then keeps whichever the data need.
 
@@ -386,11 +387,18 @@ class AxisFriction(TableKind):
             fitted.beyond_offset = (z, gain)
             return z < MIN_ASYMMETRY_SIGMAS and not gain.significant(ALPHA, MIN_REDUCTION)
         if cause == "torque-offset" and "asymmetric-friction" not in fitted.causes:
-            # where the slopes or humps of the directions plainly differ, the difference between
-            # them is an asymmetry, which carries any difference of levels too
-            if self.not_identifiable("asymmetric-friction", self._data) is None:
-                z, _ = self.beyond_offset(tuple(c for c in fitted.causes if c != "torque-offset"), self._data)
-                return z >= MIN_ASYMMETRY_SIGMAS
+            # where the slopes or humps of the directions plainly differ and the asymmetry is
+            # itself significant here, the difference between the directions is an asymmetry,
+            # which carries any difference of levels too
+            data = self._data
+            if self.not_identifiable("asymmetric-friction", data) is None:
+                current = tuple(c for c in fitted.causes if c != "torque-offset")
+                z, _ = self.beyond_offset(current, data)
+                if z >= MIN_ASYMMETRY_SIGMAS:
+                    gain = improvement_test(self._validated(current, data).error,
+                                            self._validated(current + ("asymmetric-friction",), data).error,
+                                            len(self.causes["asymmetric-friction"].parameters))
+                    return gain.significant(ALPHA, MIN_REDUCTION)
         if cause == "stribeck":
             p = fitted.parameters
             hump = max(p["Ts_Nm"] - p["Tc_Nm"], p.get("Ts_neg_Nm", 0.0) - p.get("Tc_neg_Nm", 0.0))
