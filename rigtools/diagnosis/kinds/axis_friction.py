@@ -53,6 +53,10 @@ the same way (:class:`~rigtools.diagnosis.kinds.mount.WeightedValidated`), so th
 large torques at the highest speeds do not decide the tests; only the ratio of the two
 constants matters for them.  ``fit_percent`` stays the fit of the torque in N m.
 
+Limit: the engine adds one cause at a time, and a hump and an asymmetry mask each
+other; on the x axis's friction with a 1 % scatter, 10 speeds per direction show
+neither alone significantly (the pair would be), 12 suffice.
+
 Refusals: rows at zero speed (at rest the friction is any torque up to the static
 level, so the model has no value to compare with; breakaway tests measure it), too
 few rows or speeds, torque that opposes the speed (a reversed sign convention);
