@@ -163,7 +163,9 @@ DATASETS = (
     Dataset("platform/friction_x.csv",
             "Paper Figs. 5-6: constant-velocity tests on the virtual x axis (two-inertia axis with its belt, "
             "direction-dependent Stribeck friction of parameters.AXES['x'], guides and screw misaligned so that the "
-            "friction grows by 8 % per stroke away from x = -30 mm, 1 % run-to-run scatter, cogging and ripple, "
+            f"friction grows by {100 * FRICTION_X_RIG.misalignment.gain:g} % per stroke away from "
+            f"x = {1e3 * FRICTION_X_RIG.misalignment.aligned_at_m:g} mm, "
+            f"{100 * FRICTION_X_RIG.run_to_run:g} % run-to-run scatter, cogging and ripple, "
             "a PI speed loop on the 10000-count motor encoder at 1 kHz): mean encoder speed and mean torque "
             "reading over whole ripple periods centred on the stroke, speeds +-0.5..150 rad/s, each twice (seed 31).",
             lambda: FRICTION_X_RIG.constant_velocity_test(repeats=2, title="constant-velocity tests, x axis")),
