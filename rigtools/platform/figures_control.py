@@ -466,7 +466,7 @@ def plot_speed_filter(f_v_Hz=(5.0, 10.0, 20.0), axes=None, f_range=(0.3, 100.0))
 def plot_compensation_near_zero(friction: Friction, v_band_rad_per_s: float = 0.5,
                                 dead_band_rad_per_s: float = 0.25, v_max: float = 3.0, ax=None) -> PlotHandle:
     """The friction law near zero speed and two compensations of it: the ramp through zero of
-    :func:`rigtools.platform.friction.compensation_torque` (band +-``v_band``) and the dead band
+    :func:`rigtools.platform.friction.compensation_torque` (no dead band, band +-``v_band``) and the dead band
     of :func:`rigtools.platform.campaign.compensation_for` (zero below ``dead_band``, full from
     twice it).
 
@@ -484,7 +484,8 @@ def plot_compensation_near_zero(friction: Friction, v_band_rad_per_s: float = 0.
                          label="friction law (Ch. 10)" if sign > 0 else "_nolegend_")
     vv = np.linspace(-v_max, v_max, 1201)
     # one speed at a time, as the 1 kHz controller calls it (the scalar path of compensation_torque)
-    ramp = [compensation_torque(float(v), friction, v_band_rad_per_s=v_band_rad_per_s) for v in vv]
+    ramp = [compensation_torque(float(v), friction, v_band_rad_per_s=v_band_rad_per_s, dead_band_rad_per_s=0.0)
+            for v in vv]
     lines += ax.plot(vv, ramp,
                      color=COLORS["approximate"], ls="--", label=f"ramp through zero, ±{v_band_rad_per_s:g} rad/s")
     name = next((k for k, q in _axes_by_friction().items() if q == friction), None)
