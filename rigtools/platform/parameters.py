@@ -45,10 +45,12 @@ import math
 from dataclasses import dataclass, field, replace
 
 __all__ = ["Friction", "AxisParameters", "LIMITS", "AXES", "axis", "parameter_table",
-           "SAMPLE_RATE_HZ", "GRAVITY", "BALANCE_BORE_M", "BALANCE_CYLINDERS", "BALANCE_DEAD_LENGTH_M"]
+           "SAMPLE_RATE_HZ", "GRAVITY", "ENCODER_COUNTS_PER_REV", "BALANCE_BORE_M", "BALANCE_CYLINDERS", "BALANCE_DEAD_LENGTH_M"]
 
 GRAVITY = 9.81
 SAMPLE_RATE_HZ = 1000.0
+#: The motor encoders: 10000 counts a revolution (2500 lines, x4), 2 um of travel a count.
+ENCODER_COUNTS_PER_REV = 10000
 
 #: The pneumatic gravity balance of z (Chapter 9, :mod:`rigtools.platform.pneumatic`): two
 #: cylinders of 32 mm bore with 10 mm of dead gas length each, on a tank sized for the

@@ -34,7 +34,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from ..platform.axis_model import axis_state_space
-from ..platform.parameters import AxisParameters, Friction
+from ..platform.parameters import ENCODER_COUNTS_PER_REV, AxisParameters, Friction
 from ..platform.vibration import Conditioning, VibrationDesign, conditioning, discrete_controller, position_gains
 
 __all__ = ["Sensors", "PlatformHardware", "PlatformRun", "VirtualPlatformAxis", "sine_base", "sweep_base",
@@ -63,7 +63,7 @@ class Sensors:
     accel_range_m_per_s2: float = 50.0
     accel_bits: int = 16
     conditioning: Conditioning = field(default_factory=Conditioning)
-    encoder_counts_per_rev: int = 10000
+    encoder_counts_per_rev: int = ENCODER_COUNTS_PER_REV
 
 
 @dataclass(frozen=True)

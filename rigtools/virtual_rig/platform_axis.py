@@ -42,7 +42,7 @@ import control as ct
 import numpy as np
 from scipy import signal
 
-from ..platform.parameters import AxisParameters, Friction, SAMPLE_RATE_HZ, axis
+from ..platform.parameters import ENCODER_COUNTS_PER_REV, SAMPLE_RATE_HZ, AxisParameters, Friction, axis
 from ..platform.vibration import Conditioning, conditioning
 from ..records import Record, make_record
 
@@ -109,7 +109,7 @@ class AxisHardware:
     spring_rest_m: float = 0.0
     load_N: float = 0.0
     drive: Drive = field(default_factory=Drive)
-    counts_per_rev: int = 10000
+    counts_per_rev: int = ENCODER_COUNTS_PER_REV
     torque_limit_Nm: float | None = None
 
     def with_(self, **changes) -> "AxisHardware":

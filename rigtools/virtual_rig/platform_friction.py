@@ -35,7 +35,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from ..platform.axis_model import matrices
-from ..platform.parameters import SAMPLE_RATE_HZ, AxisParameters, Friction, axis
+from ..platform.parameters import ENCODER_COUNTS_PER_REV, SAMPLE_RATE_HZ, AxisParameters, Friction, axis
 from ..records import Record, make_record
 
 __all__ = ["ENCODER_COUNTS_PER_REV", "DEFAULT_SPEEDS", "Misalignment", "BreakawayRun", "ConstantVelocityRuns",
@@ -43,7 +43,6 @@ __all__ = ["ENCODER_COUNTS_PER_REV", "DEFAULT_SPEEDS", "Misalignment", "Breakawa
 
 TAU = 2 * math.pi
 #: The motor encoder of the virtual platform (rigtools.virtual_rig.platform.Sensors).
-ENCODER_COUNTS_PER_REV = 10000
 N_SUB = 4
 #: The set speeds of the book's constant-velocity test, per direction [rad/s].
 DEFAULT_SPEEDS = (0.5, 0.8, 1.2, 1.8, 2.5, 3.5, 4.5, 6.0, 8.0, 11.0, 15.0, 20.0, 30.0, 45.0, 60.0, 80.0,
