@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from rigtools.platform.campaign import tone_amplitude, tracking_error_m
+from rigtools.platform.campaign import CIRCLE_PERIOD_S, CIRCLE_RADIUS_M, tone_amplitude, tracking_error_m
 from rigtools.platform.figures import frequency_response
 from rigtools.platform.figures_control import (
     belt_mode,
@@ -331,9 +331,9 @@ def test_compensation_speed_trades_rest_chatter_against_isolation():
 
 @pytest.fixture(scope="module")
 def circles():
-    z = simulate("z", 12.0, x_ref=circle_reference(0.075, 8.0, "z"), seed=17)
-    x0 = simulate("x", 12.0, x_ref=circle_reference(0.075, 8.0, "x"), seed=0)
-    x5 = simulate("x", 12.0, x_ref=circle_reference(0.075, 8.0, "x"), base=sine_base(5.0, 4.0), seed=0)
+    z = simulate("z", 12.0, x_ref=circle_reference(CIRCLE_RADIUS_M, CIRCLE_PERIOD_S, "z"), seed=17)
+    x0 = simulate("x", 12.0, x_ref=circle_reference(CIRCLE_RADIUS_M, CIRCLE_PERIOD_S, "x"), seed=0)
+    x5 = simulate("x", 12.0, x_ref=circle_reference(CIRCLE_RADIUS_M, CIRCLE_PERIOD_S, "x"), base=sine_base(5.0, 4.0), seed=0)
     return {"still": (x0, z), "5 Hz": (x5, z)}
 
 
@@ -415,6 +415,6 @@ def test_simulate_without_friction_follows_the_linear_design():
     # a viscous friction only, compensated by the design's linear term: a circle is followed within 0.2 mm
     p = axis("x")
     viscous = symmetric_friction(0.0, p.c_Nms)
-    run = simulate("x", 6.0, x_ref=circle_reference(0.075, 8.0, "x"), share=None, friction=viscous, seed=0)
+    run = simulate("x", 6.0, x_ref=circle_reference(CIRCLE_RADIUS_M, CIRCLE_PERIOD_S, "x"), share=None, friction=viscous, seed=0)
     assert error_stats(run, 3.0)["rms_mm"] < 0.2
     assert np.ptp(run.x) > 0.1                                  # it did travel the circle's 150 mm

@@ -300,9 +300,10 @@ def friction_disturbance_error(d: VibrationDesign, x_ref: Callable, t, share: fl
 
 
 #: The speed the compensation reads, as the virtual platform's ``reference_fallback_rad_per_s``:
-#: the filtered encoder speed only; the set-point's speed where the encoder's is below 0.5 rad/s
-#: (the virtual platform's default); the set-point's speed only (a pure feedforward).
-COMPENSATION_SPEEDS = {"measured": 0.0, "blended": 0.5, "set-point": math.inf}
+#: the filtered encoder speed only; the set-point's speed where the encoder's is below the
+#: virtual platform's default fallback (0.5 rad/s; None: that default); the set-point's speed only
+#: (a pure feedforward).
+COMPENSATION_SPEEDS = {"measured": 0.0, "blended": None, "set-point": math.inf}
 
 
 def simulate(name: str = "x", duration_s: float = 8.0, x_ref: Callable | None = None, base: Callable | None = None,
@@ -322,8 +323,9 @@ def simulate(name: str = "x", duration_s: float = 8.0, x_ref: Callable | None = 
         raise ValueError(f"simulate: speed must be one of {list(COMPENSATION_SPEEDS)}, got {speed!r}")
     d = paper_design(name) if design is None else design
     comp = None if share is None else compensation_for(name, share=share)
-    sim = VirtualPlatformAxis(PlatformHardware(axis(name), friction=friction), d, comp, seed=seed,
-                              reference_fallback_rad_per_s=COMPENSATION_SPEEDS[speed])
+    fallback = COMPENSATION_SPEEDS[speed]
+    extra = {} if fallback is None else {"reference_fallback_rad_per_s": fallback}
+    sim = VirtualPlatformAxis(PlatformHardware(axis(name), friction=friction), d, comp, seed=seed, **extra)
     return sim.run(duration_s, base=base, x_ref=x_ref)
 
 
