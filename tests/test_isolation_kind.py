@@ -41,7 +41,7 @@ def test_catalogue_is_the_contract():
     kind = catalogue()["isolation"]
     assert kind["nominal"] == ["loop_gain_ratio", "top_gain"]
     assert kind["causes"] == {"resonance": ["f_Hz", "zeta"], "time-delay": ["delay_s"],
-                              "command-saturation": [], "sensor-filter": ["fc_Hz"]}
+                              "command-saturation": [], "sensor-filter": ["fc_Hz"], "friction": ["Tc_Nm"]}
 
 
 def test_sampled_loop_is_the_design_model_in_the_isolation_band(loop):

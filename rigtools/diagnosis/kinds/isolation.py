@@ -69,22 +69,66 @@ Causes, each an extension of this loop in the physics of the axis:
 * ``sensor-filter`` (``fc_Hz``): an extra low-pass in the top channel's
   conditioning, of the anti-alias filter's kind (2nd-order Butterworth): it
   delays the fed-back reading (the loop) and filters the recorded one.
+* ``friction`` (``Tc_Nm``; internals ``compensation_Nm`` and, where the band is
+  wide, ``viscous_compensation_share``, reported in the extended model's
+  parameters): the friction at the screw that the compensation leaves, acting
+  on the simulated screw speed in the sample-by-sample loop
+  (:meth:`IsolationLoop.simulate`).
+
+The friction the compensation leaves.  The axis's friction at the screw is the
+direction-dependent Stribeck law T_f(w) = sign(w) [Tc + (Ts - Tc) exp(-(w/vs)^2)]
++ c w (Chapter 10); the book's compensation (``campaign.compensation_for``) adds
+rho T_f(w_f) to the command, w_f the encoder speed through the compensation's
+first-order filter (``compensation_filter_Hz``), and nothing inside its dead band
+(|w_f| < 0.5 rad/s, where it falls back to the set-point's speed, zero in these
+tests).  The residual T_f(w) - rho T_f(w_f) is therefore
+
+* while the screw slides one way and the filtered speed agrees: (1 - rho) T_f,
+  nothing at rho = 1 (the two directions' offset (Tc+ - Tc-)/2 cancels with its
+  compensation, or is a constant torque the position loop holds);
+* from a reversal of the screw to the reversal of w_f, a lag of
+  atan(f/f_v) / (2 pi f) (15 ms at 5 Hz behind a 10 Hz filter): the friction has
+  flipped and the compensation has not, (1 + rho) Tc against the new motion --
+  a pulse twice a cycle, much longer than the few milliseconds the screw spends
+  below the Stribeck speed or inside the dead band;
+* at standstill, the static friction, up to Ts, holding the screw (the upper base
+  then rides with the lower one).
+
+The cause is that in the loop: a Coulomb torque ``Tc_Nm`` on the screw (held
+over each sample) with the screw held where the torque that would stop it is
+within ``Tc_Nm``, and a compensation of ``compensation_Nm`` sign(w_f) on the
+command (ramped over the dead band's 0.5 rad/s), w_f the loop's own filtered
+encoder speed; ``viscous_compensation_share`` scales the design's viscous
+compensation c w_f (the book's compensation at share rho feeds rho c w_f).  One
+Coulomb level stands for Coulomb and static friction: the screw crosses the
+Stribeck region in a few milliseconds, so the static level and the Stribeck
+speed trade against Tc in these records, and a breakaway above the sliding level
+makes the simulated record jump whenever a parameter moves a breakaway by a
+sample, which least squares cannot follow; a smooth sign law (tanh) instead
+needs a slope at zero speed too stiff for a 1 kHz step.  The fitted ``Tc_Nm`` is
+the level that kicks the loop as the real friction does: between the Coulomb and
+static levels (their mean on the virtual platform's records).  The viscous share
+changes the loop's response at every frequency and cannot be told from
+``loop_gain_ratio`` and ``top_gain`` at one: it is fitted only where the base
+excites a band (``MIN_BAND_RATIO``), the design's otherwise.
 
 Judgement (:class:`~rigtools.diagnosis.engine.TimeSeriesKind`): every model is
 fitted on the first two thirds by simulation from the base reading and judged
 by its simulation over the whole record, on the last third.  A model whose loop
 is unstable is no model of a record (the loop would have run away): the fit
 refuses it.  The held-out residual is examined against the base reading and the
-design's torque command; friction at the axis's reversals (not in this
-catalogue: the ``axis-friction`` and ``axis-dynamics`` kinds' business) shows
-there as structure that no cause explains.
+design's torque command.  A record with friction is judged by a free-running
+simulation whose reversals are kicks: a small error in the 33 Hz ringing they
+leave moves the next reversal, so the fit of such a record stays below that of a
+linear one (75-92 % on the paper's tests on the virtual platform, against 7-35 %
+for the nominal model).
 
 Refusals: records shorter than ``MIN_DURATION_S`` or ``MIN_SAMPLES``, sampled
 outside ``MIN_RATE_HZ``..``MAX_RATE_HZ``, without the ``axis``/``design`` keys,
 or whose base does not excite the loop's band (then ``loop_gain_ratio``
 cannot be identified); a cause is not tried where the base cannot show it (a
 resonance far above the excited band, a limit below what any drive would
-have).
+have), friction where the design model hardly turns the screw.
 """
 from __future__ import annotations
 
@@ -124,10 +168,22 @@ MIN_LIMIT_FRACTION = 0.005
 RESONANCE_REACH = 6.0
 #: the dynamic causes need the base to excite a band spanning at least this ratio
 MIN_BAND_RATIO = 1.5
+#: the friction compensation's Coulomb torque ramps from zero to full over this speed [rad/s]
+COMPENSATION_BAND_RAD_PER_S = 0.5
+#: the friction's and the compensation's Coulomb torques are sought up to this fraction of the
+#: axis's rated torque
+MAX_FRICTION_FRACTION = 0.2
+#: a Coulomb torque below this fraction of the rated torque is no effect
+MIN_FRICTION_FRACTION = 0.002
+#: the largest share of the friction law a compensation is sought at (over-compensation included)
+MAX_COMPENSATION_SHARE = 1.5
 
-_ORDER = ("resonance", "sensor-filter", "time-delay", "command-saturation")
+_ORDER = ("resonance", "sensor-filter", "time-delay", "command-saturation", "friction")
 _PARAMS = {"resonance": ("f_Hz", "zeta"), "sensor-filter": ("fc_Hz",), "time-delay": ("delay_s",),
-           "command-saturation": ("limit_Nm",)}
+           "command-saturation": ("limit_Nm",), "friction": ("Tc_Nm", "compensation_share")}
+#: what the record's controller compensates: "curve" -- a share of the friction law, its Coulomb torque
+#: and its viscous slope together (the book's compensation); "viscous" -- the design's viscous part alone
+FRICTION_MODES = ("curve", "viscous")
 
 
 def design_for(axis_name: str, design_name: str) -> VibrationDesign:
@@ -151,6 +207,9 @@ class LoopCauses:
     fc_Hz: float | None = None
     delay_s: float = 0.0
     limit_Nm: float | None = None
+    friction_Nm: float = 0.0
+    compensation_Nm: float = 0.0
+    viscous_share: float = 1.0
 
 
 def _ss(sys):
@@ -221,6 +280,28 @@ def base_acceleration(b, dt: float, cond: Conditioning, leak_Hz: float = 0.002) 
     return a
 
 
+@dataclass(frozen=True)
+class SampledLoop:
+    """The sampled closed loop of :meth:`IsolationLoop.sampled`:
+
+    ``X[k+1] = A X + B0 a[k] + B1 a[k+1] + Bb b[k] + Bw w[k] + Bf f[k]``,
+    ``[top, u, v, w_f][k] = C X + Db b[k]``,
+
+    a the base acceleration, b its reading, w a torque added to the command (held and
+    delayed with it), f a torque on the screw held over the sample (friction, in the
+    direction of positive travel), u the command, v the travel speed [m/s] and w_f the
+    screw speed [rad/s] the compensation reads (the filtered encoder speed)."""
+
+    A: np.ndarray
+    B0: np.ndarray
+    B1: np.ndarray
+    Bb: np.ndarray
+    Bw: np.ndarray
+    Bf: np.ndarray
+    C: np.ndarray
+    Db: np.ndarray
+
+
 class IsolationLoop:
     """The design's digital loop of one axis at step ``dt``, with any of the kind's causes.
 
@@ -248,6 +329,10 @@ class IsolationLoop:
         A, B, C, D = _ss(plant)
         # inputs [T_m, a_b]; outputs [a_top, x, v, x_m, v_m]: keep a_top, x_m and v
         self._plant = (A, B, C[[0, 3, 2]], D[[0, 3, 2]])
+        # a torque on the screw (friction): the base's column is -M r times it, and the base's
+        # feedthrough to a_top is 1 plus -M r times the torque's
+        mr = -p.moving_mass_kg * p.r_m_per_rad
+        self._screw = (B[:, 1] / mr, (D[0, 1] - 1.0) / mr)
         if np.any(np.abs(D[[2, 3]]) > 0):
             raise RuntimeError("IsolationLoop: the encoder is expected to have no feedthrough")
         self._cond = _ss(conditioning(d.conditioning))
@@ -258,7 +343,9 @@ class IsolationLoop:
 
     @staticmethod
     def _controller_blocks(d: VibrationDesign, dt: float):
-        """[(block, input, sign, scaled by the loop gain)]: the digital controller's parts."""
+        """[(block, input, sign, role)]: the digital controller's parts; role 'loop' is scaled by
+        the loop gain, 'speed' is the viscous compensation on the filtered speed (scaled by the
+        compensation's share of the design's, its output is ``c`` times that speed)."""
         p = d.axis
         r = p.r_m_per_rad
         blocks = []
@@ -267,27 +354,29 @@ class IsolationLoop:
             reg = ct.c2d(reg, dt, method="tustin", prewarp_frequency=TAU * d.notch_Hz)
         else:
             reg = ct.c2d(reg, dt, method="tustin")
-        blocks.append((_ss(reg), "top", -1.0, True))
+        blocks.append((_ss(reg), "top", -1.0, "loop"))
         kp, kd = position_gains(d)
         a_d = math.exp(-TAU * d.derivative_filter_Hz * dt)
-        blocks.append(((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[kp]])), "encoder", -1.0, False))
+        blocks.append(((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[kp]])), "encoder", -1.0, ""))
         blocks.append((_discrete_tf([kd * (1 - a_d) / dt, -kd * (1 - a_d) / dt], [1.0, -a_d], dt),
-                       "encoder", -1.0, False))
+                       "encoder", -1.0, ""))
         if d.position_integral_Hz:
             ki = kp * TAU * d.position_integral_Hz * dt
-            blocks.append((_discrete_tf([ki, 0.0], [1.0, -1.0], dt), "encoder", -1.0, False))
-        if d.viscous_compensation:
-            a_v = math.exp(-TAU * d.compensation_filter_Hz * dt)
-            k = d.viscous_compensation * p.c_Nms / r
-            blocks.append((_discrete_tf([k * (1 - a_v) / dt, -k * (1 - a_v) / dt], [1.0, -a_v], dt),
-                           "encoder", 1.0, False))
-            if d.predicted_speed:
-                wv = TAU * d.compensation_filter_Hz
-                blocks.append((_discrete_tf([k * (1 - a_v) / wv, 0.0], [1.0, -a_v], dt), "base", -1.0, False))
+            blocks.append((_discrete_tf([ki, 0.0], [1.0, -1.0], dt), "encoder", -1.0, ""))
+        # the compensation's speed: a backward difference of the encoder through the compensation
+        # filter (minus the base's speed, high-passed, where the design predicts it); the viscous
+        # compensation is c times it (always built: the friction cause reads the speed from it)
+        a_v = math.exp(-TAU * d.compensation_filter_Hz * dt)
+        k = p.c_Nms / r
+        blocks.append((_discrete_tf([k * (1 - a_v) / dt, -k * (1 - a_v) / dt], [1.0, -a_v], dt),
+                       "encoder", 1.0, "speed"))
+        if d.predicted_speed:
+            wv = TAU * d.compensation_filter_Hz
+            blocks.append((_discrete_tf([k * (1 - a_v) / wv, 0.0], [1.0, -a_v], dt), "base", -1.0, "speed"))
         if d.feedforward:
             jrot = p.J_total_kgm2 - p.moving_mass_kg * r ** 2
             kf = d.feedforward * jrot / r
-            blocks.append(((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[kf]])), "base", -1.0, False))
+            blocks.append(((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[kf]])), "base", -1.0, ""))
         return blocks
 
     # -- the linear closed loop as one sampled system ----------------------------------------
@@ -300,8 +389,16 @@ class IsolationLoop:
 
         with a the base acceleration (interpolated linearly between samples), b the base
         reading (feedforward), u the torque command, w its clipped excess and v the axis's
-        travel speed relative to the lower base."""
+        travel speed relative to the lower base.  (:meth:`sampled` adds the friction's input.)"""
+        s = self.sampled(g, causes)
+        return s.A, s.B0, s.B1, s.Bb, s.Bw, s.C[:3], s.Db[:3]
+
+    def sampled(self, g: float, causes: LoopCauses) -> "SampledLoop":
+        """The sampled closed loop with a torque ``f`` on the screw held over each sample (the
+        friction's input, ``Bf``) and a fourth output, the screw speed the compensation reads,
+        ``w_f`` [rad/s]; see :meth:`matrices` and :class:`SampledLoop`."""
         h = self.dt
+        d = self.design
         Ap, Bp, Cp, Dp = self._plant
         n_p = Ap.shape[0]
         E = None
@@ -309,7 +406,7 @@ class IsolationLoop:
             E = _mode(causes.f_Hz, causes.zeta)
         if causes.fc_Hz:
             E = _butterworth(causes.fc_Hz) if E is None else _series(E, _butterworth(causes.fc_Hz))
-        # continuous part: plant, E on a_top, then H_c: inputs [T, a], outputs [s, x_m]
+        # continuous part: plant, E on a_top, then H_c: inputs [T, a, T_screw], outputs [s, x_m]
         sensor = self._cond if E is None else _series(E, self._cond)
         As, Bs, Cs, Ds = sensor
         n_s = As.shape[0]
@@ -318,13 +415,16 @@ class IsolationLoop:
         A[:n_p, :n_p] = Ap
         A[n_p:, :n_p] = Bs @ Cp[[0]]
         A[n_p:, n_p:] = As
-        B = np.zeros((n, 2))
-        B[:n_p] = Bp
-        B[n_p:] = Bs @ Dp[[0]]
+        b_screw, d_screw = self._screw
+        B = np.zeros((n, 3))
+        B[:n_p, :2] = Bp
+        B[:n_p, 2] = b_screw
+        B[n_p:, :2] = Bs @ Dp[[0]]
+        B[n_p:, 2] = Bs[:, 0] * d_screw
         c_top = np.concatenate([Ds[0, 0] * Cp[0], Cs[0]])
         c_enc = np.concatenate([Cp[1], np.zeros(n_s)])
         c_speed = np.concatenate([Cp[2], np.zeros(n_s)])
-        if abs(Ds[0, 0] * Dp[0, 0]) + abs(Ds[0, 0] * Dp[0, 1]) > 0:
+        if abs(Ds[0, 0] * Dp[0, 0]) + abs(Ds[0, 0] * Dp[0, 1]) + abs(Ds[0, 0] * d_screw) > 0:
             raise RuntimeError("IsolationLoop: the top reading must not pass the torque or base directly")
         # delay from the command to the torque: the design's latency and the cause's
         total = (self.latency_s + causes.delay_s) / h
@@ -345,14 +445,19 @@ class IsolationLoop:
         n_d = max(m + (1 if frac else 0), 0)
         N = n + n_k + n_d
         Acl = np.zeros((N, N))
-        B0, B1, Bb, Bw = (np.zeros(N) for _ in range(4))
+        B0, B1, Bb, Bw, Bf = (np.zeros(N) for _ in range(5))
         cu = np.zeros(N)   # command u = cu X + du b
         du = 0.0
+        cw = np.zeros(N)   # the compensation's speed w_f = cw X + dw b
+        dw = 0.0
         Acl[:n, :n] = Phi
         B0[:n], B1[:n] = Ga0, Ga1
+        Bf[:n] = G_full[:, 2]
+        r = d.axis.r_m_per_rad
         i = n
-        for (Ak, Bk, Ck, Dk), source, sign, scaled in self._blocks:
-            gain = sign * (g if scaled else 1.0)
+        for (Ak, Bk, Ck, Dk), source, sign, role in self._blocks:
+            gain = sign * (g if role == "loop" else
+                           d.viscous_compensation * causes.viscous_share if role == "speed" else 1.0)
             nk = Ak.shape[0]
             if source == "base":
                 row_in, d_in = np.zeros(N), 1.0
@@ -364,6 +469,14 @@ class IsolationLoop:
                 Acl[i:i + nk, i:i + nk] = Ak
                 Acl[i:i + nk] += np.outer(Bk[:, 0], row_in)
                 Bb[i:i + nk] += Bk[:, 0] * d_in
+            if role == "speed":
+                # the block's output is c w_f (c v_f / r, v_f in m/s)
+                to_w = sign / d.axis.c_Nms
+                if nk:
+                    cw[i:i + nk] += to_w * Ck[0]
+                cw += to_w * Dk[0, 0] * row_in
+                dw += to_w * Dk[0, 0] * d_in
+            if nk:
                 cu[i:i + nk] += gain * Ck[0]
             cu += gain * Dk[0, 0] * row_in
             du += gain * Dk[0, 0] * d_in
@@ -381,19 +494,20 @@ class IsolationLoop:
         for j, G in ((m, Gt_new), (m + 1, Gt_old)):
             if j == m + 1 and not frac:
                 continue
-            row, cb, cw = held(j)
+            row, cb, cwj = held(j)
             Acl[:n] += np.outer(G, row)
             Bb[:n] += G * cb
-            Bw[:n] += G * cw
+            Bw[:n] += G * cwj
         if n_d:
             Acl[idl] += cu
             Bb[idl] += du
             Bw[idl] += 1.0
             for j in range(1, n_d):
                 Acl[idl + j, idl + j - 1] = 1.0
-        C = np.vstack([np.concatenate([c_top, np.zeros(N - n)]), cu, np.concatenate([c_speed, np.zeros(N - n)])])
-        Db = np.array([0.0, du, 0.0])
-        return Acl, B0, B1, Bb, Bw, C, Db
+        pad = np.zeros(N - n)
+        C = np.vstack([np.concatenate([c_top, pad]), cu, np.concatenate([c_speed, pad]), cw])
+        Db = np.array([0.0, du, 0.0, dw])
+        return SampledLoop(Acl, B0, B1, Bb, Bw, Bf, C, Db)
 
     # -- simulation ---------------------------------------------------------------------------
 
@@ -410,12 +524,16 @@ class IsolationLoop:
         """
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
-        Acl, B0, B1, Bb, Bw, C, Db = self.matrices(g, causes)
+        s = self.sampled(g, causes)
+        Acl, B0, B1, Bb, Bw, C, Db = s.A, s.B0, s.B1, s.Bb, s.Bw, s.C[:3], s.Db[:3]
         lam, V = np.linalg.eig(Acl)
         if np.max(np.abs(lam)) >= 1.0:
             return np.full((3, a.size), np.inf)
         Vi = np.linalg.inv(V)
         a_next = np.concatenate([a[1:], a[-1:]])
+        if causes.friction_Nm > 0 or causes.compensation_Nm > 0:
+            y = self._linear(lam, V, Vi, (s.B0, s.B1, s.Bb), (a, a_next, b), s.C, s.Db, b)
+            return self._friction(lam, V, Vi, s, y, causes)[:3]
         y = self._linear(lam, V, Vi, (B0, B1, Bb), (a, a_next, b), C, Db, b)
         if causes.limit_Nm is not None:
             y = self._saturate(lam, V, Vi, Bw, C, y, causes.limit_Nm)
@@ -493,6 +611,121 @@ class IsolationLoop:
         return y
 
 
+    def _friction(self, lam, V, Vi, s: "SampledLoop", y_lin, causes: LoopCauses):
+        """Outputs [top, u, v, w_f] with the friction at the screw and the compensation's
+        Coulomb torque (and the clip, if a limit is given), sample by sample.
+
+        The friction torque f[k] on the screw is held over sample k; the drive D (every other
+        torque, in the friction's units) is taken as constant over the sample, so that the
+        speed at k + 1 is v[k] + g (D + f), g the speed one sample of screw torque makes.
+        Sliding one way (sign s), f = -s Tc; if the speed would reach zero within the sample
+        (at the fraction alpha), the screw sticks for the rest of it when |D| <= Tc (f holds
+        it: f = -alpha s Tc - (1 - alpha) D, and the speed is zero at k + 1) and slides back
+        otherwise (f = -alpha s Tc + (1 - alpha) s Tc); stuck, it stays when |D| <= Tc and
+        breaks away against -sign(D) Tc when not.  Every branch meets its neighbours where
+        they border, so the outputs are continuous in Tc (a least-squares fit can follow them).
+
+        The compensation adds Tk clip(w_f / band) to the command at sample k (acting one
+        latency later, as the command does), w_f the compensation's speed.
+
+        Between events (a reversal of the screw, of the compensation's speed, the clip) both
+        torques are constant and the loop's modes are jumped ahead by windows (lam^j); the
+        samples at and around an event are stepped one by one.
+        """
+        n = y_lin.shape[1]
+        r = self.design.axis.r_m_per_rad
+        Tc, Tk, band = float(causes.friction_Nm), float(causes.compensation_Nm), COMPENSATION_BAND_RAD_PER_S
+        limit = causes.limit_Nm
+        idx, weight = self._pairs(lam)
+        lk = lam[idx]
+        Cm = (s.C @ V)[:, idx] * weight[idx]
+        c_u, c_v, c_w = Cm[1], Cm[2] / r, Cm[3]
+        qf, qw = (Vi @ s.Bf)[idx], (Vi @ s.Bw)[idx]
+        gf = float(np.real(c_v @ qf))
+        c_vl, g_w = c_v * lk, float(np.real(c_v @ qw))     # the speed one sample ahead
+        if not gf > 0:
+            raise RuntimeError("IsolationLoop: a torque on the screw must speed it up")
+        J = 32                                                      # samples a window looks ahead
+        pad = np.full(J + 2, np.nan)
+        v_lin, w_lin, u_lin = (np.concatenate([row, pad]) for row in (y_lin[2] / r, y_lin[3], y_lin[1]))
+        f = np.zeros(n)
+        w = np.zeros(n)
+        dz = np.zeros(lk.size, dtype=complex)
+        P = lk[None, :] ** np.arange(J + 2)[:, None]                 # lam^j, j = 0 .. J + 1
+        Sg = (1.0 - P) / (1.0 - lk)[None, :]                         # sum_{i<j} lam^i
+        # a window's speed (J + 2 rows), compensation speed and command (J + 1 rows each) at once
+        PP = np.vstack([P * c_v, P[:-1] * c_w, P[:-1] * c_u])
+        SS = np.vstack([Sg * c_v, Sg[:-1] * c_w, Sg[:-1] * c_u])
+        rows = np.vstack([c_v, c_w, c_u, c_vl])                      # one sample's outputs
+        lim = math.inf if limit is None else float(limit)
+        stuck = True
+        cool, wait = 0, 0        # after a window that fails at once, step a few samples first
+        k = 0
+        while k < n - 1:
+            v_k, wf_k, u_k, v_ahead = np.real(rows @ dz).tolist()
+            v_k = 0.0 if stuck else v_lin[k] + v_k
+            wf_k += w_lin[k]
+            if wait:
+                wait -= 1
+            elif not stuck and v_k != 0.0 and (abs(wf_k) >= band or not Tk):
+                # constant torques: the next event ahead
+                sg = 1.0 if v_k > 0 else -1.0
+                fc, wc = -sg * Tc, math.copysign(Tk, wf_k)
+                q = qf * fc + qw * wc
+                ahead = np.real(PP @ dz + SS @ q)
+                vv = v_lin[k:k + J + 2] + ahead[:J + 2]
+                ok = (sg * vv[:-1] > 0) & (sg * vv[1:] > 0)
+                if Tk:
+                    ww = w_lin[k:k + J + 1] + ahead[J + 2:2 * J + 3]
+                    ok &= (np.abs(ww) >= band) & (ww * wc > 0)
+                if limit is not None:
+                    ok &= np.abs(u_lin[k:k + J + 1] + ahead[2 * J + 3:] + wc) <= lim
+                bad = np.flatnonzero(~ok)
+                j = int(bad[0]) if bad.size else J + 1
+                j = min(j, n - 1 - k)
+                if j:
+                    f[k:k + j] = fc
+                    w[k:k + j] = wc
+                    dz = P[j] * dz + Sg[j] * q
+                    k += j
+                    cool = 0
+                    continue
+                cool = min(2 * cool + 1, 16)
+                wait = cool
+            # one sample: the compensation (and the clip), then the friction
+            wk = Tk * max(-1.0, min(1.0, wf_k / band))
+            if limit is not None:
+                tot = u_lin[k] + u_k + wk
+                wk += max(-lim, min(lim, tot)) - tot
+            D = (v_lin[k + 1] + v_ahead + g_w * wk - v_k) / gf
+            if stuck:
+                if abs(D) <= Tc:
+                    fk = -D
+                else:
+                    fk, stuck = -math.copysign(Tc, D), False
+            else:
+                sg = 1.0 if v_k > 0 else -1.0
+                acc = D - sg * Tc
+                if sg * (v_k + gf * acc) > 0:
+                    fk = -sg * Tc
+                else:
+                    alpha = v_k / (-gf * acc)
+                    if abs(D) <= Tc:
+                        fk, stuck = -alpha * sg * Tc - (1.0 - alpha) * D, True
+                    else:
+                        fk = sg * Tc * (1.0 - 2.0 * alpha)
+            f[k], w[k] = fk, wk
+            dz = lk * dz + qf * fk + qw * wk
+            k += 1
+        # the outputs' response to the friction and the compensation, one recursion a mode
+        y = y_lin.copy()
+        Cfull = s.C @ V
+        for i in idx:
+            z = signal.lfilter([0.0, 1.0], [1.0, -lam[i]], (Vi[i] @ s.Bf) * f + (Vi[i] @ s.Bw) * w)
+            y += weight[i] * np.real(np.outer(Cfull[:, i], z))
+        return y
+
+
 _LOOPS: dict = {}
 
 
@@ -534,6 +767,7 @@ class _Model(FittedModel):
     cost: float = math.inf
     peak_command_Nm: float = 0.0
     clipped_fraction: float = 0.0
+    rated_torque_Nm: float = math.inf
 
 
 class Isolation(TimeSeriesKind):
@@ -557,6 +791,11 @@ class Isolation(TimeSeriesKind):
             "sensor-filter", ("fc_Hz",),
             "an extra low-pass in the top accelerometer's conditioning: the loop sees the upper base late and "
             "the record shows it filtered"),
+        "friction": CauseInfo(
+            "friction", ("Tc_Nm",),
+            "Coulomb friction at the screw that the compensation leaves: it flips at every reversal of the "
+            "screw, before the compensation (fed a filtered, lagging speed) follows, and holds the screw "
+            "where the drive cannot break it away, each time kicking the loop"),
     }
 
     # -- data -------------------------------------------------------------------------
@@ -620,6 +859,8 @@ class Isolation(TimeSeriesKind):
         data["nominal_command"] = nominal[1]
         data["nominal_speed"] = nominal[2]
         data["peak_command_Nm"] = float(np.max(np.abs(nominal[1][settle:])))
+        data["peak_speed_rad_per_s"] = float(np.max(np.abs(nominal[2][settle:]))) / design.axis.r_m_per_rad
+        data["friction_mode"] = None
         return data
 
     # -- search ranges ------------------------------------------------------------------
@@ -637,6 +878,9 @@ class Isolation(TimeSeriesKind):
         if cause == "command-saturation":
             return {"limit_Nm": (MIN_LIMIT_FRACTION * data["design"].axis.torque_max_Nm,
                                  1.5 * data["peak_command_Nm"])}
+        if cause == "friction":
+            top = MAX_FRICTION_FRACTION * data["design"].axis.torque_max_Nm
+            return {"Tc_Nm": (0.0, top), "compensation_share": (0.0, MAX_COMPENSATION_SHARE)}
         raise KeyError(cause)
 
     def not_identifiable(self, cause, data):
@@ -651,6 +895,10 @@ class Isolation(TimeSeriesKind):
                 return (f"the base excites {f_lo:.2g}..{f_hi:.2g} Hz; a mode is sought up to {RESONANCE_REACH:g} times "
                         f"the top of that band, which leaves no range above {lo:g} Hz: a resonance above the band "
                         "the base excites changes nothing the record holds")
+        if cause == "friction" and data["peak_speed_rad_per_s"] < 4 * COMPENSATION_BAND_RAD_PER_S:
+            return (f"the design model turns the screw at most {data['peak_speed_rad_per_s']:.2g} rad/s: it hardly "
+                    "slides, and a Coulomb torque that only acts at its reversals cannot be told from the loop's "
+                    "stiffness")
         if cause == "command-saturation":
             floor = MIN_LIMIT_FRACTION * data["design"].axis.torque_max_Nm
             if data["peak_command_Nm"] <= 1.05 * floor:
@@ -667,22 +915,27 @@ class Isolation(TimeSeriesKind):
     # -- models -----------------------------------------------------------------------
 
     @staticmethod
-    def _names(causes):
+    def _names(causes, data):
         names = ["loop_gain_ratio"]
         for c in _ORDER:
             if c in causes:
-                names += list(_PARAMS[c])
+                names += [nm for nm in _PARAMS[c] if nm != "compensation_share" or data["friction_mode"] == "curve"]
         return names
 
     @staticmethod
-    def _causes_of(names, theta) -> tuple[float, LoopCauses]:
+    def _causes_of(names, theta, data) -> tuple[float, LoopCauses]:
         p = dict(zip(names, theta))
+        tc = p.get("Tc_Nm", 0.0)
+        share = p.get("compensation_share", 0.0)
+        curve = data["friction_mode"] == "curve" and "Tc_Nm" in p
         return p["loop_gain_ratio"], LoopCauses(f_Hz=p.get("f_Hz"), zeta=p.get("zeta", 0.05),
                                                 fc_Hz=p.get("fc_Hz"), delay_s=p.get("delay_s", 0.0),
-                                                limit_Nm=p.get("limit_Nm"))
+                                                limit_Nm=p.get("limit_Nm"), friction_Nm=tc,
+                                                compensation_Nm=share * tc if curve else 0.0,
+                                                viscous_share=share if curve else 1.0)
 
     def _simulate(self, names, theta, data, m=None):
-        g, lc = self._causes_of(names, theta)
+        g, lc = self._causes_of(names, theta, data)
         sl = slice(None) if m is None else slice(0, m)
         return data["loop"].simulate(data["a"][sl], data["b"][sl], g, lc)
 
@@ -748,6 +1001,56 @@ class Isolation(TimeSeriesKind):
             return [[max(f * peak, lo * 1.01)] for f in (0.25, 0.35, 0.45, 0.55, 0.65, 0.75, 0.85, 0.95)]
         raise KeyError(cause)
 
+    def _friction_starts(self, bp, rest, data, m):
+        """Starting values of the friction's parameters from its effect linearised about the
+        sub-model: the loop's response to -sign(v) on the screw and to clip(w_f / band) on the
+        command, v and w_f the sub-model's speeds, regressed with its top reading on the fitted
+        samples (linear least squares) give the Coulomb level and the compensation's."""
+        names = self._names(rest, data)
+        g, lc = self._causes_of(names, [bp[nm] for nm in names], data)
+        loop = data["loop"]
+        a, b = data["a"][:m], data["b"][:m]
+        s = loop.sampled(g, lc)
+        lam, V = np.linalg.eig(s.A)
+        hi = self._bounds("friction", data)["Tc_Nm"][1]
+        tc, share = 0.1 * hi, 0.5
+        if np.max(np.abs(lam)) < 1.0:
+            Vi = np.linalg.inv(V)
+            y = loop._linear(lam, V, Vi, (s.B0, s.B1, s.Bb), (a, np.r_[a[1:], a[-1:]], b), s.C, s.Db, b)
+            zero = np.zeros(4)
+            R1 = loop._linear(lam, V, Vi, (s.Bf,), (-np.sign(y[2]),), s.C, zero, b)[0]
+            R2 = loop._linear(lam, V, Vi, (s.Bw,), (np.clip(y[3] / COMPENSATION_BAND_RAD_PER_S, -1, 1),),
+                              s.C, zero, b)[0]
+            st = data["settle"]
+            X = np.column_stack([y[0], R1, R2, np.ones(m)])[st:]
+            coef, *_ = np.linalg.lstsq(X, data["y"][st:m], rcond=None)
+            k = coef[0] if abs(coef[0]) > 1e-9 else 1.0
+            tc = float(np.clip(coef[1] / k, 0.02 * hi, 0.9 * hi))
+            share = float(np.clip(coef[2] / k / tc, 0.0, MAX_COMPENSATION_SHARE))
+        if data["friction_mode"] == "curve":
+            return [[tc, share], [tc, 1.0], [1.5 * tc, 0.5 * (1.0 + share)]]
+        return [[tc], [2.0 * tc]]
+
+    def _friction_mode(self, data, part):
+        """Which compensation the record's controller ran (:data:`FRICTION_MODES`): the one whose
+        friction model fits the first two thirds better."""
+        key = (("friction",), int(part[-1]) + 1)
+        best = None
+        for mode in FRICTION_MODES:
+            data["friction_mode"] = mode
+            data["_fits"].pop(key, None)
+            try:
+                model = self.fit(("friction",), data, part)
+            except NotIdentifiable:
+                continue
+            if best is None or model.cost < best[1].cost:
+                best = (mode, model)
+        if best is None:
+            data["friction_mode"] = None
+            raise NotIdentifiable("every friction model that fits the first two thirds makes the loop unstable")
+        data["friction_mode"] = best[0]
+        data["_fits"][key] = best[1]
+
     def fit(self, causes, data, part=None, start=None) -> FittedModel:
         causes = tuple(c for c in _ORDER if c in causes)
         n = data["y"].size
@@ -758,7 +1061,10 @@ class Isolation(TimeSeriesKind):
         cache = data["_fits"]
         if key in cache and start is None:
             return cache[key]
-        names = self._names(causes)
+        if "friction" in causes and data["friction_mode"] is None:
+            self._friction_mode(data, np.arange(self.split(n)[0][-1] + 1))
+            return self.fit(causes, data, part, start)
+        names = self._names(causes, data)
         lo, hi = self._box(names, data, causes)
         m_fit = self.split(n)[0][-1] + 1
         if start is not None:
@@ -775,12 +1081,13 @@ class Isolation(TimeSeriesKind):
             rest = min(subsets, key=lambda r: self.fit(r, data, part).cost)
             new = next(c for c in causes if c not in rest)
             base = self.fit(rest, data, part)
-            bp = dict(zip(self._names(rest), base.theta))
+            bp = dict(zip(self._names(rest, data), base.theta))
             trials = []
             # the loop gain at the sub-model's value and at the design's: a cause left out biases it,
             # and with it the cause may sit across an unstable region from the truth
             gains = sorted({float(bp["loop_gain_ratio"]), 1.0})
-            for gvals in self._grid(new, data):
+            grid = self._friction_starts(bp, rest, data, m) if new == "friction" else self._grid(new, data)
+            for gvals in grid:
                 for g0 in gains:
                     q = dict(bp)
                     q["loop_gain_ratio"] = g0
@@ -798,6 +1105,10 @@ class Isolation(TimeSeriesKind):
         params = dict(zip(names, map(float, theta)))
         params["top_gain"] = gain
         params["top_offset_m_per_s2"] = offset
+        if "friction" in causes:
+            lc = self._causes_of(names, theta, data)[1]
+            params["compensation_Nm"] = float(lc.compensation_Nm)
+            params["viscous_compensation_share"] = float(lc.viscous_share)
         th = theta.copy()
 
         def predict(dd, th=th, nm=tuple(names), k=gain, c0=offset):
@@ -806,6 +1117,7 @@ class Isolation(TimeSeriesKind):
 
         model = _Model(causes, params, predict, th)
         model.cost = float(residual @ residual)
+        model.rated_torque_Nm = data["design"].axis.torque_max_Nm
         s = data["settle"]
         model.peak_command_Nm = float(np.max(np.abs(sim[1][s:m]))) if np.all(np.isfinite(sim[1])) else math.inf
         if "command-saturation" in causes:
@@ -820,6 +1132,8 @@ class Isolation(TimeSeriesKind):
             return p["delay_s"] < 5e-5
         if cause == "command-saturation":
             return fitted.clipped_fraction < 0.002
+        if cause == "friction":
+            return p["Tc_Nm"] < MIN_FRICTION_FRACTION * fitted.rated_torque_Nm
         return False
 
     def evidence(self, cause, fitted, before: list[Structure], gain):
@@ -835,5 +1149,13 @@ class Isolation(TimeSeriesKind):
         if cause == "command-saturation":
             return (f"the design's torque command would peak at {fitted.peak_command_Nm:.3g} N m; clipped at "
                     f"+-{p['limit_Nm']:.3g} N m ({100 * fitted.clipped_fraction:.0f} % of the samples) it {cut}")
+        if cause == "friction":
+            if "compensation_share" in p:
+                against = (f"against a compensation of {p['compensation_share']:.2g} of it (and of the viscous "
+                           "slope) that follows the filtered encoder speed late")
+            else:
+                against = "which the controller does not compensate (only the design's viscous part)"
+            return (f"a Coulomb torque of {p['Tc_Nm']:.2g} N m at the screw, holding it at its reversals and flipping "
+                    f"as it turns, {against}, kicks the loop at every reversal; that friction {cut}")
         return (f"the top reading lags and is smoothed as through a 2nd-order low-pass at {p['fc_Hz']:.3g} Hz in "
                 f"its conditioning, which the loop also sees; that filter {cut}")
