@@ -29,6 +29,7 @@ parts:
       - file: notebooks/11_natural_frequencies
       - file: notebooks/12_vibration_control
       - file: notebooks/13_friction_compensation_position
+      - file: notebooks/14_experimental_tests
 
   # Part III, "When the model is wrong", goes here (caption: When the model is wrong;
   # numbered: true): the diagnosis, its statistics, bring your own data.
