@@ -564,3 +564,29 @@ def axis_clean_record() -> Record:
     return VirtualAxis(CLEAN_AXIS, seed=63).record(
         multisine_reference([0.3, 0.7, 1.1, 1.7, 2.3, 3.1], 0.03, seed=63), 8.0,
         title="a rigid viscous axis following a 0.3-3.1 Hz multisine")
+
+
+#: The z axis on a stiff coupling with viscous drag only, carried by its pneumatic balance: the
+#: balance's 400 N/m is the one effect the rigid model lacks.
+BALANCE_AXIS = AxisHardware(axis("z"), friction=friction_from_forces(axis("z"), 0.0, 0.0, 133.0), rigid=True)
+#: The x axis's inertia on a stiff coupling with a Stribeck friction: 15 N sliding, 30 N at rest,
+#: falling over 12.7 mm/s (4 rad/s at the screw), the same in both directions.
+STRIBECK_AXIS = AxisHardware(axis("x"), friction=friction_from_forces(axis("x"), 15.0, 30.0, 133.0, 0.0127),
+                             rigid=True)
+
+
+def axis_z_balance_record() -> Record:
+    """data/platform/axis_z_balance.csv: the z axis on its pneumatic balance, following a multisine."""
+    return VirtualAxis(BALANCE_AXIS, seed=64).record(
+        multisine_reference([0.3, 0.7, 1.1, 1.7, 2.3, 3.1], 0.03, seed=64), 8.0,
+        title="z axis on its pneumatic balance, a 0.3-3.1 Hz multisine")
+
+
+def axis_stribeck_record() -> Record:
+    """data/platform/axis_stribeck.csv: slow traverses through the Stribeck hump (2.5 vs, swaying)."""
+    vs = 0.0127
+    speed, f_sway = 2.5 * vs, 0.6
+    sway = multisine_reference([f_sway], 0.8 * speed / (TAU * f_sway), seed=65)
+    return VirtualAxis(STRIBECK_AXIS, seed=65).record(
+        traverse_reference(speed, 0.01, 8.0, corner_s=0.2, extra=sway), 8.0,
+        title="x axis, slow traverses at 32 mm/s swaying through the Stribeck hump")
