@@ -21,6 +21,23 @@ reading):
   bilinear transform); the latency's fraction of a sample integrated exactly
   (the step split where the torque changes).
 
+Friction cases (:func:`draw_friction_cases`) give each route its own friction and
+compensation, neither the kind's Coulomb law with its stick rule:
+
+* ``rig``: the axis's direction-dependent Stribeck law with Karnopp stick-slip,
+  its levels (Coulomb and static) scaled by 0.5-1.3, against the book's
+  compensation of that law (its dead band, the set-point's speed, zero here, below
+  0.5 rad/s) at a share of 0.5-1.0, or none but the design's viscous part;
+* ``ode``: a smooth law, tanh(w / 0.2 rad/s) [Tc + (Ts - Tc) exp(-|w| / vs)] with an
+  exponential Stribeck bump (Tc 0.02-0.08 N m, Ts 1.2-1.6 Tc, vs 2-5 rad/s), the
+  screw creeping instead of sticking, against a compensation coded here: the same
+  law and the viscous slope at a share of 0.5-1.0 on the controller's filtered
+  encoder speed, nothing below 0.5 rad/s, or none but the viscous part.
+
+The truth for ``Tc_Nm`` is the midpoint of the Coulomb and static levels (for the
+rig, over both directions): a Coulomb law that kicks the loop at each reversal as
+a Stribeck one does lies between the two.
+
 The excitation (a sweep, a multisine or band-limited noise, 1-20 Hz and 2-8 m/s^2;
 up to 30-50 Hz where a resonance is planted, which the base must reach), the
 noise, the loop's actual gain (its drive) and the top channel's sensitivity are
@@ -35,19 +52,24 @@ unstable loop leaves no record to diagnose.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import signal
 
+from rigtools.platform.friction import compensation_torque
 from rigtools.platform.parameters import Friction, axis
 from rigtools.platform.vibration import paper_design, position_gains
 from rigtools.records import make_record
 from rigtools.virtual_rig.platform import PlatformHardware, Sensors, VirtualPlatformAxis
 
-CAUSES = ("resonance", "time-delay", "command-saturation", "sensor-filter", None)
+#: the causes :func:`draw_cases` plants (friction cases come from :func:`draw_friction_cases`)
+LOOP_CAUSES = ("resonance", "time-delay", "command-saturation", "sensor-filter", None)
+CAUSES = LOOP_CAUSES[:-1] + ("friction", None)
 MAIN = {"resonance": "f_Hz", "time-delay": "delay_s", "command-saturation": "limit_Nm",
-        "sensor-filter": "fc_Hz"}
+        "sensor-filter": "fc_Hz", "friction": "Tc_Nm"}
+#: the compensation's dead band [rad/s]: below it the book's compensation reads the set-point's speed
+DEAD_BAND_RAD_PER_S = 0.5
 TAU = 2 * math.pi
 FS = 1000.0
 
@@ -70,13 +92,25 @@ class Case:
     accel_noise: float          # m/s^2 rms
     torque_noise: float         # N m rms (rig)
     coulomb_Nm: float           # residual friction (ode)
+    friction_scale: float = 1.0          # friction: the rig's levels over the axis's
+    static_ratio: float = 1.0            # friction: Ts / Tc (ode)
+    stribeck_rad_per_s: float = 3.0      # friction: the Stribeck speed (ode)
+    compensation_share: float = 0.0      # friction: the compensation's share of the law (0: viscous only)
+
+    @property
+    def friction_truth_Nm(self) -> float:
+        """The midpoint of the Coulomb and static levels the case plants."""
+        if self.route == "rig":
+            f = axis("y").friction
+            return self.friction_scale * 0.25 * (f.Tc_pos_Nm + f.Tc_neg_Nm + f.Ts_pos_Nm + f.Ts_neg_Nm)
+        return 0.5 * self.coulomb_Nm * (1.0 + self.static_ratio)
 
 
 def draw_cases(n: int, master_seed: int, extra_clean: int = 0) -> list[Case]:
     """``n`` cases whose causes are a shuffled balanced list, ``extra_clean`` more clean ones;
     each cause's cases alternate between the routes; everything else random."""
     rng = np.random.default_rng(master_seed)
-    causes = [CAUSES[i % len(CAUSES)] for i in range(n)] + [None] * extra_clean
+    causes = [LOOP_CAUSES[i % len(LOOP_CAUSES)] for i in range(n)] + [None] * extra_clean
     rng.shuffle(causes)
     seen: dict = {}
     cases = []
@@ -118,6 +152,61 @@ def draw_cases(n: int, master_seed: int, extra_clean: int = 0) -> list[Case]:
                           # a clean case is the design model's axis: viscous friction only
                           0.0 if cause is None else float(rng.uniform(0.0, 0.0006))))
     return cases
+
+
+def draw_friction_cases(n: int, master_seed: int) -> list[Case]:
+    """``n`` friction cases alternating between the routes, everything else random: the levels, the
+    compensation (none, or a share of 0.5-1.0: a third of the cases each way at least), the test.
+
+    The static level is drawn no higher than the inertial torque M r |a_b| the base exceeds for a
+    tenth of the record: where the screw sticks nearly all the time the upper base rides with the
+    lower one -- there is no isolation -- and the instants it breaks away are a matter of chance."""
+    rng = np.random.default_rng(master_seed)
+    shares = [0.0 if i % 3 == 0 else 1.0 for i in range(n)]
+    rng.shuffle(shares)
+    p = axis("y")
+    f = p.friction
+    static_mean = 0.5 * (f.Ts_pos_Nm + f.Ts_neg_Nm)
+    cases = []
+    for j in range(n):
+        excitation = ("sweep", "multisine", "noise")[int(rng.integers(3))]
+        f0 = float(rng.uniform(1.0, 3.0))
+        # the platform's working band (the paper's 0-10 Hz): above it the friction's kicks, twice a cycle of
+        # the base, drive the loop's lightly damped 33 Hz mode, and the record falls out of step with any
+        # simulation of it
+        f1 = float(rng.uniform(8.0, 12.0))
+        share = float(rng.uniform(0.5, 1.0)) * shares[j]
+        route = ("rig", "ode")[j % 2]
+        case = Case(int(rng.integers(1 << 30)), "friction", route, excitation, f0, f1,
+                    float(rng.uniform(3.0, 8.0)), float(rng.uniform(6.0, 8.0)), math.nan, 0.05, 0.0,
+                    float(rng.uniform(0.9, 1.08)), float(rng.uniform(0.97, 1.03)),
+                    float(rng.uniform(0.005, 0.015)), float(rng.uniform(0.0002, 0.0008)), math.nan,
+                    static_ratio=float(rng.uniform(1.2, 1.6)), stribeck_rad_per_s=float(rng.uniform(2.0, 5.0)),
+                    compensation_share=share)
+        t = np.arange(0.5, case.duration_s, 1e-3)
+        reach = p.moving_mass_kg * p.r_m_per_rad * float(np.quantile(np.abs(base_motion(case)(t)), 0.9))
+        level = float(rng.uniform(0.5, 1.0))      # of the most the record allows, within the ranges
+        if route == "rig":
+            scale = min(1.3, max(0.5, level * reach / static_mean))
+            case = replace(case, friction_scale=scale, coulomb_Nm=0.0)
+        else:
+            coulomb = min(0.08, max(0.02, level * reach / case.static_ratio))
+            case = replace(case, coulomb_Nm=coulomb)
+        cases.append(replace(case, size=case.friction_truth_Nm))
+    return cases
+
+
+def curve_compensation(friction: Friction, share: float):
+    """The book's compensation of ``friction`` (``campaign.compensation_for`` for a law of one's own):
+    ``share`` times the law, zero inside the dead band."""
+    v0 = 0.5 * DEAD_BAND_RAD_PER_S
+
+    def compensation(w: float) -> float:
+        a = abs(w)
+        if a <= v0:
+            return 0.0
+        return share * min((a - v0) / v0, 1.0) * compensation_torque(w, friction, v_band_rad_per_s=1e-3)
+    return compensation
 
 
 # --------------------------------------------------------------------------------------------
@@ -165,6 +254,13 @@ def _rig_record(case: Case, limit_Nm=None):
     d = paper_design("y")
     c = p.c_Nms
     friction = Friction(0.0, 0.0, c, 0.0, 0.0, c, p.friction.vs_rad_per_s)   # a linear axis
+    compensation = None
+    if case.cause == "friction":
+        f, k = p.friction, case.friction_scale
+        friction = Friction(k * f.Tc_pos_Nm, k * f.Ts_pos_Nm, f.c_pos_Nms, k * f.Tc_neg_Nm, k * f.Ts_neg_Nm,
+                            f.c_neg_Nms, f.vs_rad_per_s)
+        if case.compensation_share:
+            compensation = curve_compensation(friction, case.compensation_share)
     kw = {}
     if case.cause == "resonance":
         kw = dict(resonance_Hz=case.size, resonance_zeta=case.zeta)
@@ -177,7 +273,7 @@ def _rig_record(case: Case, limit_Nm=None):
     hw = PlatformHardware(p, friction=friction, torque_noise_Nm=case.torque_noise,
                           sensors=Sensors(accel_noise_m_per_s2=case.accel_noise, conditioning=d.conditioning), **kw)
     rig_design = d.with_(mu_Nm_per_m_s2=case.loop_gain * d.mu_Nm_per_m_s2)
-    run = VirtualPlatformAxis(hw, rig_design, seed=case.seed).run(case.duration_s, base=base_motion(case))
+    run = VirtualPlatformAxis(hw, rig_design, compensation, seed=case.seed).run(case.duration_s, base=base_motion(case))
     return run.time, run.base, run.top, run.command
 
 
@@ -191,7 +287,7 @@ class _OdePlatform:
     def __init__(self, case: Case, limit_Nm: float):
         self.case = case
         # RK4 at 2 kHz, at 4 kHz with a stiff sensor mount
-        self.SUB = 4 if case.cause == "resonance" else 2
+        self.SUB = 4 if case.cause in ("resonance", "friction") else 2
         p = self.p = axis("y")
         d = self.d = paper_design("y")
         self.limit = limit_Nm
@@ -223,11 +319,16 @@ class _OdePlatform:
         self.extra = TAU * case.size if case.cause == "sensor-filter" else None
         self.n = n
         self.coulomb = case.coulomb_Nm
+        if case.cause == "friction":
+            self.static = case.static_ratio * case.coulomb_Nm
+            self.vs = case.stribeck_rad_per_s
+        else:
+            self.static, self.vs = case.coulomb_Nm, 1.0
 
     def _rhs(self, x, T, ab):
         p = self.A @ x[:14]
         dx = p + self.bT * T + self.bA * ab
-        fr = self.coulomb * math.tanh(x[0] / 0.05)
+        fr = self._law(x[0]) * math.tanh(x[0] / (0.2 if self.case.cause == "friction" else 0.05))
         dx[0] -= fr / self.Js
         acc = dx[0]                       # screw's angular acceleration
         a_top = ab + self.r * acc
@@ -253,6 +354,10 @@ class _OdePlatform:
         dx[12] = x[13]
         dx[13] = self.wl ** 2 * (ab - self.wh * x[11] - x[12]) - math.sqrt(2) * self.wl * x[13]
         return dx
+
+    def _law(self, w):
+        """The friction's level at speed w: Coulomb with an exponential Stribeck bump."""
+        return self.coulomb + (self.static - self.coulomb) * math.exp(-abs(w) / self.vs)
 
     def _rk4(self, x, T, t, h, a_b):
         a0, a1, a2 = a_b(t), a_b(t + 0.5 * h), a_b(t + h)
@@ -339,7 +444,14 @@ class _OdePlatform:
             v = (xe - xe_prev) / dt if k else 0.0
             xe_prev = xe
             v_f = a_v * v_f + (1 - a_v) * v
-            u = -float(y_n[0]) + kp * (-xe) + float(y_d[0]) + cv * v_f
+            if case.cause == "friction" and case.compensation_share:
+                # a share of the law and its viscous slope on the filtered speed, nothing in the dead band
+                w_f = v_f / self.r
+                comp = (case.compensation_share * (math.copysign(self._law(w_f), w_f) + self.p.c_Nms * w_f)
+                        if abs(w_f) >= DEAD_BAND_RAD_PER_S else 0.0)
+            else:
+                comp = cv * v_f
+            u = -float(y_n[0]) + kp * (-xe) + float(y_d[0]) + comp
             tq = round(min(max(u, -self.limit), self.limit) / dac) * dac
             top[k], base[k], cmd[k] = top_m, base_m, u
             queue.append(tq)

@@ -69,19 +69,20 @@ Causes, each an extension of this loop in the physics of the axis:
 * ``sensor-filter`` (``fc_Hz``): an extra low-pass in the top channel's
   conditioning, of the anti-alias filter's kind (2nd-order Butterworth): it
   delays the fed-back reading (the loop) and filters the recorded one.
-* ``friction`` (``Tc_Nm``; internals ``compensation_Nm`` and, where the band is
-  wide, ``viscous_compensation_share``, reported in the extended model's
-  parameters): the friction at the screw that the compensation leaves, acting
-  on the simulated screw speed in the sample-by-sample loop
-  (:meth:`IsolationLoop.simulate`).
+* ``friction`` (``Tc_Nm``; the extended model's parameters add the
+  compensation: ``compensation_share``, ``compensation_Nm``,
+  ``viscous_compensation_share``): the friction at the screw that the
+  compensation leaves, acting on the simulated screw speed in the
+  sample-by-sample loop (:meth:`IsolationLoop.simulate`).
 
 The friction the compensation leaves.  The axis's friction at the screw is the
 direction-dependent Stribeck law T_f(w) = sign(w) [Tc + (Ts - Tc) exp(-(w/vs)^2)]
-+ c w (Chapter 10); the book's compensation (``campaign.compensation_for``) adds
-rho T_f(w_f) to the command, w_f the encoder speed through the compensation's
-first-order filter (``compensation_filter_Hz``), and nothing inside its dead band
-(|w_f| < 0.5 rad/s, where it falls back to the set-point's speed, zero in these
-tests).  The residual T_f(w) - rho T_f(w_f) is therefore
++ c w (Chapter 10, paper Fig. 6); the book's compensation
+(``campaign.compensation_for``, paper Sec. V.B) adds rho T_f(w_f) to the command,
+w_f the encoder speed through the compensation's first-order filter
+(``compensation_filter_Hz``), and nothing inside its dead band (|w_f| < 0.5 rad/s,
+where it reads the set-point's speed, zero in these tests).  The residual
+T_f(w) - rho T_f(w_f) is therefore
 
 * while the screw slides one way and the filtered speed agrees: (1 - rho) T_f,
   nothing at rho = 1 (the two directions' offset (Tc+ - Tc-)/2 cancels with its
@@ -94,23 +95,24 @@ tests).  The residual T_f(w) - rho T_f(w_f) is therefore
 * at standstill, the static friction, up to Ts, holding the screw (the upper base
   then rides with the lower one).
 
-The cause is that in the loop: a Coulomb torque ``Tc_Nm`` on the screw (held
-over each sample) with the screw held where the torque that would stop it is
-within ``Tc_Nm``, and a compensation of ``compensation_Nm`` sign(w_f) on the
-command (ramped over the dead band's 0.5 rad/s), w_f the loop's own filtered
-encoder speed; ``viscous_compensation_share`` scales the design's viscous
-compensation c w_f (the book's compensation at share rho feeds rho c w_f).  One
-Coulomb level stands for Coulomb and static friction: the screw crosses the
-Stribeck region in a few milliseconds, so the static level and the Stribeck
-speed trade against Tc in these records, and a breakaway above the sliding level
-makes the simulated record jump whenever a parameter moves a breakaway by a
-sample, which least squares cannot follow; a smooth sign law (tanh) instead
-needs a slope at zero speed too stiff for a 1 kHz step.  The fitted ``Tc_Nm`` is
-the level that kicks the loop as the real friction does: between the Coulomb and
-static levels (their mean on the virtual platform's records).  The viscous share
-changes the loop's response at every frequency and cannot be told from
-``loop_gain_ratio`` and ``top_gain`` at one: it is fitted only where the base
-excites a band (``MIN_BAND_RATIO``), the design's otherwise.
+The cause is that in the loop.  A Coulomb torque ``Tc_Nm`` acts on the screw,
+held over each sample, and holds the screw where the torque that would stop it
+is within ``Tc_Nm`` (:meth:`IsolationLoop._friction`).  Against it, the
+controller ran one of two compensations (:data:`FRICTION_MODES`, the one that fits
+the first two thirds better is kept): ``curve``, a share ``compensation_share``
+of the friction law, its Coulomb torque ``compensation_Nm`` = share Tc sign(w_f)
+(ramped over the dead band's 0.5 rad/s) and its viscous slope share c w_f, on the
+loop's own filtered encoder speed (the book's compensation); or ``viscous``, the
+design's viscous part c w_f alone.  One Coulomb level stands for Coulomb and
+static friction: the screw crosses the Stribeck region in a few milliseconds, so
+the static level and the Stribeck speed trade against Tc in these records, and a
+breakaway above the sliding level makes the simulated record jump whenever a
+parameter moves a breakaway by a sample, which least squares cannot follow; a
+smooth sign law (tanh) would need a slope at zero speed too stiff for a 1 kHz
+step.  The fitted ``Tc_Nm`` is the level that kicks the loop as the real friction
+does: between the Coulomb and static levels (near their mean on the virtual
+platform's records).  Where the base hardly turns the screw the friction is not
+tried.
 
 Judgement (:class:`~rigtools.diagnosis.engine.TimeSeriesKind`): every model is
 fitted on the first two thirds by simulation from the base reading and judged
@@ -121,7 +123,11 @@ design's torque command.  A record with friction is judged by a free-running
 simulation whose reversals are kicks: a small error in the 33 Hz ringing they
 leave moves the next reversal, so the fit of such a record stays below that of a
 linear one (75-92 % on the paper's tests on the virtual platform, against 7-35 %
-for the nominal model).
+for the nominal model); above the 0-10 Hz working band the kicks, twice a cycle,
+drive that mode and the record falls out of step with any simulation.  For the
+same reason friction with another cause may be out of reach of the forward
+selection: with an extra filter the friction's kicks ring where the filter has
+moved the mode, and neither cause alone improves the held-out fit.
 
 Refusals: records shorter than ``MIN_DURATION_S`` or ``MIN_SAMPLES``, sampled
 outside ``MIN_RATE_HZ``..``MAX_RATE_HZ``, without the ``axis``/``design`` keys,
@@ -173,6 +179,8 @@ COMPENSATION_BAND_RAD_PER_S = 0.5
 #: the friction's and the compensation's Coulomb torques are sought up to this fraction of the
 #: axis's rated torque
 MAX_FRICTION_FRACTION = 0.2
+#: a latency shorter than this many samples is no effect
+MIN_DELAY_SAMPLES = 0.1
 #: a Coulomb torque below this fraction of the rated torque is no effect
 MIN_FRICTION_FRACTION = 0.002
 #: the largest share of the friction law a compensation is sought at (over-compensation included)
@@ -515,28 +523,41 @@ class IsolationLoop:
         """Largest |eigenvalue| of the sampled linear loop (< 1: stable)."""
         return float(np.max(np.abs(np.linalg.eigvals(self.matrices(g, causes)[0]))))
 
-    def simulate(self, a, b, g: float = 1.0, causes: LoopCauses = LoopCauses()) -> np.ndarray:
+    def simulate(self, a, b, g: float = 1.0, causes: LoopCauses = LoopCauses(), torques=None,
+                 with_torques: bool = False):
         """Top reading, torque command and travel speed of the loop from rest (rows of a
         (3, n) array), for the base acceleration ``a`` (see :func:`base_acceleration`) and
         the base reading ``b``.
+
+        With friction in ``causes`` the loop is stepped through it (:meth:`_friction`);
+        ``with_torques`` then also returns the friction's torque on the screw and the
+        compensation's (and the clip's) on the command, sample by sample.  ``torques``
+        = (f, w) instead holds those torques as given inputs of the linear loop (the
+        friction's own parameters in ``causes`` are then not used).
 
         An unstable loop returns ``inf`` throughout: its record could not have been taken.
         """
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
         s = self.sampled(g, causes)
-        Acl, B0, B1, Bb, Bw, C, Db = s.A, s.B0, s.B1, s.Bb, s.Bw, s.C[:3], s.Db[:3]
-        lam, V = np.linalg.eig(Acl)
+        lam, V = np.linalg.eig(s.A)
         if np.max(np.abs(lam)) >= 1.0:
-            return np.full((3, a.size), np.inf)
+            y = np.full((3, a.size), np.inf)
+            return (y, np.zeros(a.size), np.zeros(a.size)) if with_torques else y
         Vi = np.linalg.inv(V)
         a_next = np.concatenate([a[1:], a[-1:]])
+        inputs = ((s.B0, s.B1, s.Bb), (a, a_next, b))
+        if torques is not None:
+            f, w = (np.asarray(t, dtype=float)[:a.size] for t in torques)
+            y = self._linear(lam, V, Vi, inputs[0] + (s.Bf, s.Bw), inputs[1] + (f, w), s.C[:3], s.Db[:3], b)
+            return y
         if causes.friction_Nm > 0 or causes.compensation_Nm > 0:
-            y = self._linear(lam, V, Vi, (s.B0, s.B1, s.Bb), (a, a_next, b), s.C, s.Db, b)
-            return self._friction(lam, V, Vi, s, y, causes)[:3]
-        y = self._linear(lam, V, Vi, (B0, B1, Bb), (a, a_next, b), C, Db, b)
+            y = self._linear(lam, V, Vi, *inputs, s.C, s.Db, b)
+            y, f, w = self._friction(lam, V, Vi, s, y, causes)
+            return (y[:3], f, w) if with_torques else y[:3]
+        y = self._linear(lam, V, Vi, *inputs, s.C[:3], s.Db[:3], b)
         if causes.limit_Nm is not None:
-            y = self._saturate(lam, V, Vi, Bw, C, y, causes.limit_Nm)
+            y = self._saturate(lam, V, Vi, s.Bw, s.C[:3], y, causes.limit_Nm)
         return y
 
     @staticmethod
@@ -645,7 +666,7 @@ class IsolationLoop:
         c_vl, g_w = c_v * lk, float(np.real(c_v @ qw))     # the speed one sample ahead
         if not gf > 0:
             raise RuntimeError("IsolationLoop: a torque on the screw must speed it up")
-        J = 32                                                      # samples a window looks ahead
+        J = 96                                                      # samples a window looks ahead
         pad = np.full(J + 2, np.nan)
         v_lin, w_lin, u_lin = (np.concatenate([row, pad]) for row in (y_lin[2] / r, y_lin[3], y_lin[1]))
         f = np.zeros(n)
@@ -723,7 +744,7 @@ class IsolationLoop:
         for i in idx:
             z = signal.lfilter([0.0, 1.0], [1.0, -lam[i]], (Vi[i] @ s.Bf) * f + (Vi[i] @ s.Bw) * w)
             y += weight[i] * np.real(np.outer(Cfull[:, i], z))
-        return y
+        return y, f, w
 
 
 _LOOPS: dict = {}
@@ -768,6 +789,8 @@ class _Model(FittedModel):
     peak_command_Nm: float = 0.0
     clipped_fraction: float = 0.0
     rated_torque_Nm: float = math.inf
+    dt_s: float = 0.0
+    torques: tuple | None = None      # friction: (screw, command) torques over the fitted samples
 
 
 class Isolation(TimeSeriesKind):
@@ -934,15 +957,16 @@ class Isolation(TimeSeriesKind):
                                                 compensation_Nm=share * tc if curve else 0.0,
                                                 viscous_share=share if curve else 1.0)
 
-    def _simulate(self, names, theta, data, m=None):
+    def _simulate(self, names, theta, data, m=None, torques=None):
         g, lc = self._causes_of(names, theta, data)
         sl = slice(None) if m is None else slice(0, m)
-        return data["loop"].simulate(data["a"][sl], data["b"][sl], g, lc)
+        return data["loop"].simulate(data["a"][sl], data["b"][sl], g, lc, torques=torques)
 
-    def _evaluate(self, names, theta, data, m):
+    def _evaluate(self, names, theta, data, m, torques=None):
         """Residual on the fitted samples with top_gain and the offset projected out, the
-        linear coefficients and the simulation."""
-        sim = self._simulate(names, theta, data, m)
+        linear coefficients and the simulation (with the friction's torques held as given,
+        if ``torques``)."""
+        sim = self._simulate(names, theta, data, m, torques)
         s = data["settle"]
         y = data["y"][s:m]
         yh = sim[0][s:m]
@@ -1031,6 +1055,14 @@ class Isolation(TimeSeriesKind):
             return [[tc, share], [tc, 1.0], [1.5 * tc, 0.5 * (1.0 + share)]]
         return [[tc], [2.0 * tc]]
 
+    def _friction_grid(self, data):
+        """Coulomb levels to try besides the linearised start (where the screw sticks for long, the
+        linearisation about a sliding screw misleads): 0.6-6 % of the rated torque, the compensation
+        at a share of 0.75."""
+        rated = data["design"].axis.torque_max_Nm
+        levels = [f * rated for f in (0.006, 0.015, 0.03, 0.06)]
+        return [[tc, 0.75] for tc in levels] if data["friction_mode"] == "curve" else [[tc] for tc in levels]
+
     def _friction_mode(self, data, part):
         """Which compensation the record's controller ran (:data:`FRICTION_MODES`): the one whose
         friction model fits the first two thirds better."""
@@ -1087,13 +1119,22 @@ class Isolation(TimeSeriesKind):
             # and with it the cause may sit across an unstable region from the truth
             gains = sorted({float(bp["loop_gain_ratio"]), 1.0})
             grid = self._friction_starts(bp, rest, data, m) if new == "friction" else self._grid(new, data)
-            for gvals in grid:
-                for g0 in gains:
+            # with friction in the sub-model, a grid point of a linear cause is judged with the friction's
+            # torques held as the sub-model made them (a linear simulation); the search then steps the
+            # friction through the loop again
+            held = base.torques if new != "command-saturation" else None
+            if new == "friction":
+                # the grid of levels at the design's loop gain only
+                grid = [(q, gains) for q in grid] + [(q, [1.0]) for q in self._friction_grid(data)]
+            else:
+                grid = [(q, gains) for q in grid]
+            for gvals, gains_q in grid:
+                for g0 in gains_q:
                     q = dict(bp)
                     q["loop_gain_ratio"] = g0
                     q.update(zip(_PARAMS[new], gvals))
                     theta = [q[nm] for nm in names]
-                    r = self._evaluate(names, theta, data, m)[0]
+                    r = self._evaluate(names, theta, data, m, held)[0]
                     trials.append((float(r @ r), self._to_z(names, theta)))
             trials.sort(key=lambda item: item[0])
             z, cost = self._solve(names, trials[0][1], lo, hi, data, m, 25 if len(causes) == 1 else 12)
@@ -1106,7 +1147,8 @@ class Isolation(TimeSeriesKind):
         params["top_gain"] = gain
         params["top_offset_m_per_s2"] = offset
         if "friction" in causes:
-            lc = self._causes_of(names, theta, data)[1]
+            g_, lc = self._causes_of(names, theta, data)
+            _, *model_torques = data["loop"].simulate(data["a"][:m], data["b"][:m], g_, lc, with_torques=True)
             params["compensation_Nm"] = float(lc.compensation_Nm)
             params["viscous_compensation_share"] = float(lc.viscous_share)
         th = theta.copy()
@@ -1117,7 +1159,10 @@ class Isolation(TimeSeriesKind):
 
         model = _Model(causes, params, predict, th)
         model.cost = float(residual @ residual)
+        if "friction" in causes:
+            model.torques = tuple(model_torques)
         model.rated_torque_Nm = data["design"].axis.torque_max_Nm
+        model.dt_s = data["dt"]
         s = data["settle"]
         model.peak_command_Nm = float(np.max(np.abs(sim[1][s:m]))) if np.all(np.isfinite(sim[1])) else math.inf
         if "command-saturation" in causes:
@@ -1129,7 +1174,8 @@ class Isolation(TimeSeriesKind):
     def no_effect(self, cause, fitted):
         p = fitted.parameters
         if cause == "time-delay":
-            return p["delay_s"] < 5e-5
+            # less than a tenth of a sample trades against the loop gain and the timing of friction's kicks
+            return p["delay_s"] < MIN_DELAY_SAMPLES * fitted.dt_s
         if cause == "command-saturation":
             return fitted.clipped_fraction < 0.002
         if cause == "friction":
