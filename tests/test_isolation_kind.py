@@ -1,4 +1,4 @@
-"""The ``isolation`` kind: its sampled loop, base reconstruction, refusals and the records in data/."""
+"""The ``isolation`` kind: its sampled loop, base reconstruction, refusals, friction and the records in data/."""
 import math
 from pathlib import Path
 
@@ -10,8 +10,11 @@ from scipy import signal
 from rigtools.diagnosis import NotIdentifiable, catalogue, diagnose
 from rigtools.diagnosis.kinds.isolation import (DESIGNS, Isolation, IsolationLoop, LoopCauses, base_acceleration,
                                                 design_for)
+from rigtools.platform.campaign import compensation_for, run_test
+from rigtools.platform.parameters import axis
 from rigtools.platform.vibration import closed_loop, conditioning, paper_design
 from rigtools.records import make_record
+from rigtools.virtual_rig.platform import PlatformHardware, Sensors, VirtualPlatformAxis, sweep_base
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "platform"
 TAU = 2 * math.pi
@@ -225,3 +228,138 @@ def test_the_clean_record_in_data_shows_nothing():
     assert r.findings == [] and not r.unexplained
     assert r.nominal_fit_percent > 97
     assert r.nominal_parameters["loop_gain_ratio"] == pytest.approx(1.0, abs=0.03)
+
+
+# --------------------------------------------------------------------------------------------
+# friction
+
+
+def _reference_friction(loop, a, b, g, causes):
+    """The friction rule of IsolationLoop._friction, written out on the full state, one sample at a
+    time (no modes, no windows)."""
+    s = loop.sampled(g, causes)
+    r = loop.design.axis.r_m_per_rad
+    tc, tk, band = causes.friction_Nm, causes.compensation_Nm, 0.5
+    a_next = np.r_[a[1:], a[-1]]
+    x = np.zeros(s.A.shape[0])
+    out = np.zeros((4, a.size))
+    gain = float(s.C[2] @ s.Bf) / r
+    stuck = True
+    for k in range(a.size):
+        o = s.C @ x + s.Db * b[k]
+        out[:, k] = o
+        if k == a.size - 1:
+            break
+        w = tk * float(np.clip(o[3] / band, -1, 1))
+        free = s.A @ x + s.B0 * a[k] + s.B1 * a_next[k] + s.Bb * b[k] + s.Bw * w
+        v = 0.0 if stuck else o[2] / r
+        drive = (s.C[2] @ free / r - v) / gain
+        if stuck:
+            f = -drive if abs(drive) <= tc else -math.copysign(tc, drive)
+            stuck = abs(drive) <= tc
+        else:
+            sg = math.copysign(1.0, v)
+            if sg * (v + gain * (drive - sg * tc)) > 0:
+                f = -sg * tc
+            else:
+                alpha = v / (-gain * (drive - sg * tc))
+                stuck = abs(drive) <= tc
+                f = -alpha * sg * tc - (1 - alpha) * drive if stuck else sg * tc * (1 - 2 * alpha)
+        x = free + s.Bf * f
+    return out[:3]
+
+
+def test_the_friction_loop_is_the_plain_recursion(loop):
+    # the modes jumped between reversals give the sample-by-sample rule on the full state
+    rng = np.random.default_rng(4)
+    n = 3000
+    a = signal.lfilter(*signal.butter(2, 0.03), rng.standard_normal(n)) * 25
+    b = a + 0.01 * rng.standard_normal(n)
+    for g, causes in ((1.0, LoopCauses(friction_Nm=0.06, compensation_Nm=0.055, viscous_share=0.9)),
+                      (0.9, LoopCauses(friction_Nm=0.03, fc_Hz=40.0)),
+                      (1.0, LoopCauses(friction_Nm=0.05, compensation_Nm=0.05, limit_Nm=0.12))):
+        ref = _reference_friction(loop, a, b, g, causes) if causes.limit_Nm is None else None
+        sim, f, w = loop.simulate(a, b, g, causes, with_torques=True)
+        if ref is not None:
+            err = np.max(np.abs(sim - ref), axis=1) / np.max(np.abs(ref), axis=1)
+            assert np.all(err < 1e-8), err
+        # the friction is -Tc sign(v) over a sample the screw slides through, at most Tc where it
+        # holds the screw, and the screw did stick
+        v = sim[2]
+        moving = np.abs(v) > 1e-9 * np.max(np.abs(v))
+        through = moving[:-1] & moving[1:] & (v[:-1] * v[1:] > 0)
+        assert np.allclose(f[:-1][through], -causes.friction_Nm * np.sign(v[:-1][through]), rtol=0, atol=1e-12)
+        assert np.max(np.abs(f)) <= causes.friction_Nm + 1e-12
+        assert np.mean(np.abs(v) < 1e-9 * np.max(np.abs(v))) > 0.01
+        # held torques reproduce the stepped loop (the linear loop with the friction as its input)
+        held = loop.simulate(a, b, g, causes, torques=(f, w))
+        assert np.max(np.abs(held - sim)) < 1e-9 * np.max(np.abs(sim))
+
+
+def test_a_screw_the_friction_holds_carries_the_upper_base_with_the_lower(loop):
+    # a Coulomb torque no drive breaks: the screw never turns at a sample, the top reads the base's
+    # acceleration (to what the belt and the friction held over a sample let it move within one)
+    t = np.arange(3000) * DT
+    a = 1.0 * np.sin(TAU * 4 * t) * np.clip(t / 0.5, 0, 1)
+    sim = loop.simulate(a, a, 1.0, LoopCauses(friction_Nm=5.0))
+    assert np.max(np.abs(sim[2])) < 1e-12
+    reading = ct.c2d(ct.ss(conditioning(loop.design.conditioning)), DT, method="foh")
+    expected = np.asarray(ct.forced_response(reading, U=a).outputs).ravel()
+    assert np.max(np.abs(sim[0] - expected)) < 1e-3 * np.max(np.abs(expected))
+
+
+def test_friction_needs_a_screw_that_turns():
+    kind = Isolation()
+    data = kind.prepare(_record(f_lo=5.0, f_hi=5.0, amplitude=0.1, top_noise=0.001, base_noise=0.001))
+    assert "hardly slides" in kind.not_identifiable("friction", data)
+    assert kind.not_identifiable("friction", kind.prepare(_record())) is None
+
+
+def _campaign_record(run):
+    return make_record("isolation", {"time [s]": run.time.round(6), "base [m/s^2]": run.base, "top [m/s^2]": run.top},
+                       axis="y", design="paper", sample_rate_hz="1000")
+
+
+def test_the_paper_test_1_on_the_virtual_platform_is_friction():
+    # a 5 Hz dwell of 4 m/s^2 with the axis's full friction and the book's compensation: the design
+    # model fits 7 %, its friction (Coulomb between the axis's Coulomb and static levels, 0.0525 and
+    # 0.0875 N m over both directions, compensated at share 1) more than 85 %
+    r = diagnose(_campaign_record(run_test(1, seed=3).run))
+    assert r.nominal_fit_percent < 15
+    assert r.causes == ["friction"] and not r.unexplained
+    assert r.extended_fit_percent > 85
+    p = r.extended_parameters
+    assert 0.0525 <= p["Tc_Nm"] <= 0.0875
+    assert p["compensation_share"] == pytest.approx(1.0, abs=0.15)
+    assert p["loop_gain_ratio"] == pytest.approx(1.0, abs=0.06)
+
+
+def test_friction_and_a_sensor_filter_name_no_wrong_cause():
+    # friction, its compensation and an extra 25 Hz low-pass in the top channel: neither alone improves
+    # the held-out fit (the friction's kicks ring at the frequency the filter moves), so forward selection
+    # cannot reach the pair; it must not name another cause, nor call the record clean -- and the pair,
+    # fitted, is the truth
+    d = paper_design("y")
+    hw = PlatformHardware(axis("y"), sensors=Sensors(conditioning=d.conditioning), sensor_filter_Hz=25.0)
+    run = VirtualPlatformAxis(hw, d, compensation_for("y"), seed=7).run(8.0, base=sweep_base(3.0, 10.0, 7.5, 6.0))
+    kind = Isolation()
+    record = _campaign_record(run)
+    r = diagnose(record)
+    assert set(r.causes) <= {"friction", "sensor-filter"}
+    assert r.findings or r.unexplained
+    data = kind.prepare(record)
+    train, _ = kind.split(data["y"].size)
+    pair = kind.fit(("friction", "sensor-filter"), data, part=train)
+    nominal = kind.fit((), data, part=train)
+    assert pair.cost < 0.05 * nominal.cost
+    assert pair.parameters["fc_Hz"] == pytest.approx(25.0, rel=0.1)
+    assert 0.0525 * 0.9 <= pair.parameters["Tc_Nm"] <= 0.0875
+
+
+def test_the_friction_record_in_data_is_friction():
+    r = diagnose(DATA / "isolation_friction.csv")
+    assert r.nominal_fit_percent < 30
+    assert r.causes[0] == "friction" and r.findings[0].gain_points > 40
+    p = r.extended_parameters
+    assert 0.0525 <= p["Tc_Nm"] <= 0.0875
+    assert p["compensation_share"] == pytest.approx(1.0, abs=0.2)

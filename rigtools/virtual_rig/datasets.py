@@ -51,6 +51,17 @@ def _isolation_record(title: str, seed: int, f1_Hz: float = 10.0, **planted) -> 
                        source=f"virtual platform, seed {seed}")
 
 
+def _isolation_friction_record(seed: int) -> Record:
+    """The paper's test 4 on the virtual platform, friction and compensation as the campaign has them."""
+    from ..platform.campaign import TESTS, run_test
+    from ..records import make_record
+
+    run = run_test(4, seed=seed).run
+    return make_record("isolation", {"time [s]": run.time.round(6), "base [m/s^2]": run.base, "top [m/s^2]": run.top},
+                       title=f"paper test 4 ({TESTS[4].title}) with the axis's friction and its compensation",
+                       axis="y", design="paper", sample_rate_hz="1000", source=f"virtual platform, seed {seed}")
+
+
 @dataclass(frozen=True)
 class Dataset:
     path: str
@@ -206,6 +217,12 @@ DATASETS = (
             "flexible upper base); any such mode below about 110 Hz would make the paper's loop unstable (seed 45).",
             lambda: _isolation_record("y sweep 3-50 Hz, the top accelerometer on a 130 Hz mode", 45, f1_Hz=50.0,
                                       resonance_Hz=130.0, resonance_zeta=0.05)),
+    Dataset("platform/isolation_friction.csv",
+            "The paper's test 4 as the campaign runs it (`rigtools.platform.campaign.run_test(4)`): a 3-10 Hz sweep "
+            "of 6 m/s^2 over 14 s on the y axis with its full direction-dependent Stribeck friction (Karnopp "
+            "stick-slip) and the book's compensation of it (the identified curve on the encoder speed filtered at "
+            "10 Hz, nothing below 0.5 rad/s, where it reads the set-point's speed), 15 s recorded (seed 46).",
+            lambda: _isolation_friction_record(46)),
     Dataset("platform/axis_x.csv",
             "Chapter 11's identification experiment on the x axis (two inertias on its 48 Hz belt, its "
             "direction-dependent Stribeck friction, a current sensor reading 1.5 N high, 2 um encoder on the motor, "
