@@ -18,7 +18,8 @@ from .frame import FrameRig, InverterMotor, ReferenceExciter
 from .servo import ServoHardware, VirtualServo
 from .platform_friction import FRICTION_CLEAN_RIG, FRICTION_OFFSET_RIG, FRICTION_X_RIG
 from .platform import PlatformHardware, VirtualPlatformAxis, sweep_base
-from .platform_axis import axis_belt_record, axis_clean_record, axis_x_record
+from .platform_axis import (axis_belt_record, axis_clean_record, axis_stribeck_record, axis_x_record,
+                            axis_z_balance_record)
 
 __all__ = ["DATASETS", "Dataset", "STROKE_RIG", "write_all"]
 
@@ -238,6 +239,14 @@ DATASETS = (
             "following a 0.3-3.1 Hz multisine of 30 mm under the same PID: a record on which the diagnosis must "
             "find nothing (seed 63).",
             axis_clean_record),
+    Dataset("platform/axis_z_balance.csv",
+            "The z axis on a stiff coupling with viscous drag only (133 N s/m), carried by its pneumatic balance "
+            "(400 N/m), following a 0.3-3.1 Hz multisine of 30 mm under the PID (seed 64).",
+            axis_z_balance_record),
+    Dataset("platform/axis_stribeck.csv",
+            "The x axis's inertia on a stiff coupling with a Stribeck friction (15 N sliding, 30 N at rest, "
+            "falling over 12.7 mm/s), slow traverses of +-10 mm at 32 mm/s swaying by 80 % at 0.6 Hz (seed 65).",
+            axis_stribeck_record),
 )
 
 
