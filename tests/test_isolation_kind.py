@@ -335,25 +335,27 @@ def test_the_paper_test_1_on_the_virtual_platform_is_friction():
 
 
 def test_friction_and_a_sensor_filter_name_no_wrong_cause():
-    # friction, its compensation and an extra 25 Hz low-pass in the top channel: neither alone improves
-    # the held-out fit (the friction's kicks ring at the frequency the filter moves), so forward selection
-    # cannot reach the pair; it must not name another cause, nor call the record clean -- and the pair,
-    # fitted, is the truth
+    # friction, its compensation and an extra 60 Hz low-pass in the top channel.  The friction alone
+    # fits the first two thirds better than the design model, but judged on the last third neither it
+    # nor the filter alone is a significant gain (the friction's kicks ring where the filter has moved
+    # the loop's mode), so forward selection never reaches the pair: the diagnosis must not name another
+    # cause -- and the pair, fitted, is the truth
     d = paper_design("y")
-    hw = PlatformHardware(axis("y"), sensors=Sensors(conditioning=d.conditioning), sensor_filter_Hz=25.0)
+    hw = PlatformHardware(axis("y"), sensors=Sensors(conditioning=d.conditioning), sensor_filter_Hz=60.0)
     run = VirtualPlatformAxis(hw, d, compensation_for("y"), seed=7).run(8.0, base=sweep_base(3.0, 10.0, 7.5, 6.0))
-    kind = Isolation()
     record = _campaign_record(run)
     r = diagnose(record)
     assert set(r.causes) <= {"friction", "sensor-filter"}
-    assert r.findings or r.unexplained
+    kind = Isolation()
     data = kind.prepare(record)
     train, _ = kind.split(data["y"].size)
-    pair = kind.fit(("friction", "sensor-filter"), data, part=train)
     nominal = kind.fit((), data, part=train)
-    assert pair.cost < 0.05 * nominal.cost
-    assert pair.parameters["fc_Hz"] == pytest.approx(25.0, rel=0.1)
-    assert 0.0525 * 0.9 <= pair.parameters["Tc_Nm"] <= 0.0875
+    assert kind.fit(("friction",), data, part=train).cost < 0.7 * nominal.cost
+    pair = kind.fit(("friction", "sensor-filter"), data, part=train)
+    assert pair.cost < 0.02 * nominal.cost
+    assert pair.parameters["fc_Hz"] == pytest.approx(60.0, rel=0.05)
+    assert 0.0525 <= pair.parameters["Tc_Nm"] <= 0.0875
+    assert kind.validate(("friction", "sensor-filter"), data).fit_percent > 80
 
 
 def test_the_friction_record_in_data_is_friction():

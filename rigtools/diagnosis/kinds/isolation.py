@@ -154,7 +154,8 @@ from ...platform.vibration import (Conditioning, VibrationDesign, acceleration_c
 from ...records import Record
 from ..engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind
 
-__all__ = ["Isolation", "IsolationLoop", "LoopCauses", "DESIGNS", "design_for", "base_acceleration", "loop_for"]
+__all__ = ["Isolation", "IsolationLoop", "SampledLoop", "LoopCauses", "DESIGNS", "FRICTION_MODES", "design_for",
+           "base_acceleration", "loop_for"]
 
 TAU = 2 * math.pi
 
@@ -179,6 +180,8 @@ COMPENSATION_BAND_RAD_PER_S = 0.5
 #: the friction's and the compensation's Coulomb torques are sought up to this fraction of the
 #: axis's rated torque
 MAX_FRICTION_FRACTION = 0.2
+#: evaluations of the short search that picks the friction's compensation (:data:`FRICTION_MODES`)
+MODE_SEARCH_NFEV = 6
 #: a latency shorter than this many samples is no effect
 MIN_DELAY_SAMPLES = 0.1
 #: a Coulomb torque below this fraction of the rated torque is no effect
@@ -348,6 +351,7 @@ class IsolationLoop:
             raise RuntimeError("IsolationLoop: the conditioning must be strictly proper (an anti-alias low-pass)")
         self.latency_s = 1.0 / d.sample_rate_Hz
         self._blocks = self._controller_blocks(d, self.dt)
+        self._linear_cache: dict = {}
 
     @staticmethod
     def _controller_blocks(d: VibrationDesign, dt: float):
@@ -539,6 +543,17 @@ class IsolationLoop:
         """
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
+        friction = torques is None and (causes.friction_Nm > 0 or causes.compensation_Nm > 0)
+        if friction:
+            # the linear loop does not depend on the friction's levels: a search that moves only them
+            # finds it here
+            key = (float(g), causes.f_Hz, causes.zeta, causes.fc_Hz, causes.delay_s, causes.limit_Nm,
+                   causes.viscous_share, a.size, a.__array_interface__["data"][0],
+                   b.__array_interface__["data"][0], float(a[-1]), float(b[-1]))
+            hit = self._linear_cache.get(key)
+            if hit is not None:
+                y, f, w = self._friction(*hit, causes)
+                return (y[:3], f, w) if with_torques else y[:3]
         s = self.sampled(g, causes)
         lam, V = np.linalg.eig(s.A)
         if np.max(np.abs(lam)) >= 1.0:
@@ -551,14 +566,17 @@ class IsolationLoop:
             f, w = (np.asarray(t, dtype=float)[:a.size] for t in torques)
             y = self._linear(lam, V, Vi, inputs[0] + (s.Bf, s.Bw), inputs[1] + (f, w), s.C[:3], s.Db[:3], b)
             return y
-        if causes.friction_Nm > 0 or causes.compensation_Nm > 0:
+        if friction:
             y = self._linear(lam, V, Vi, *inputs, s.C, s.Db, b)
+            self._linear_cache[key] = (lam, V, Vi, s, y)
+            while len(self._linear_cache) > 4:
+                self._linear_cache.pop(next(iter(self._linear_cache)))
             y, f, w = self._friction(lam, V, Vi, s, y, causes)
             return (y[:3], f, w) if with_torques else y[:3]
         y = self._linear(lam, V, Vi, *inputs, s.C[:3], s.Db[:3], b)
         if causes.limit_Nm is not None:
             y = self._saturate(lam, V, Vi, s.Bw, s.C[:3], y, causes.limit_Nm)
-        return y
+        return (y, np.zeros(a.size), np.zeros(a.size)) if with_torques else y
 
     @staticmethod
     def _pairs(lam):
@@ -677,6 +695,7 @@ class IsolationLoop:
         # a window's speed (J + 2 rows), compensation speed and command (J + 1 rows each) at once
         PP = np.vstack([P * c_v, P[:-1] * c_w, P[:-1] * c_u])
         SS = np.vstack([Sg * c_v, Sg[:-1] * c_w, Sg[:-1] * c_u])
+        SSf, SSw = np.real(SS @ qf), np.real(SS @ qw)                # per N m of friction, of compensation
         rows = np.vstack([c_v, c_w, c_u, c_vl])                      # one sample's outputs
         lim = math.inf if limit is None else float(limit)
         stuck = True
@@ -691,23 +710,21 @@ class IsolationLoop:
             elif not stuck and v_k != 0.0 and (abs(wf_k) >= band or not Tk):
                 # constant torques: the next event ahead
                 sg = 1.0 if v_k > 0 else -1.0
-                fc, wc = -sg * Tc, math.copysign(Tk, wf_k)
-                q = qf * fc + qw * wc
-                ahead = np.real(PP @ dz + SS @ q)
-                vv = v_lin[k:k + J + 2] + ahead[:J + 2]
-                ok = (sg * vv[:-1] > 0) & (sg * vv[1:] > 0)
+                sw = 1.0 if wf_k > 0 else -1.0
+                fc, wc = -sg * Tc, sw * Tk
+                ahead = (PP @ dz).real + fc * SSf + wc * SSw
+                pos = sg * (v_lin[k:k + J + 2] + ahead[:J + 2]) > 0
+                ok = pos[:-1] & pos[1:]
                 if Tk:
-                    ww = w_lin[k:k + J + 1] + ahead[J + 2:2 * J + 3]
-                    ok &= (np.abs(ww) >= band) & (ww * wc > 0)
+                    ok &= sw * (w_lin[k:k + J + 1] + ahead[J + 2:2 * J + 3]) >= band
                 if limit is not None:
                     ok &= np.abs(u_lin[k:k + J + 1] + ahead[2 * J + 3:] + wc) <= lim
-                bad = np.flatnonzero(~ok)
-                j = int(bad[0]) if bad.size else J + 1
+                j = J + 1 if ok.all() else int(ok.argmin())
                 j = min(j, n - 1 - k)
                 if j:
                     f[k:k + j] = fc
                     w[k:k + j] = wc
-                    dz = P[j] * dz + Sg[j] * q
+                    dz = P[j] * dz + Sg[j] * (qf * fc + qw * wc)
                     k += j
                     cool = 0
                     continue
@@ -1065,25 +1082,31 @@ class Isolation(TimeSeriesKind):
 
     def _friction_mode(self, data, part):
         """Which compensation the record's controller ran (:data:`FRICTION_MODES`): the one whose
-        friction model fits the first two thirds better."""
+        friction model fits the first two thirds better after a short search; its search is then
+        carried on."""
         key = (("friction",), int(part[-1]) + 1)
         best = None
         for mode in FRICTION_MODES:
             data["friction_mode"] = mode
             data["_fits"].pop(key, None)
             try:
-                model = self.fit(("friction",), data, part)
+                model = self.fit(("friction",), data, part, budget=MODE_SEARCH_NFEV)
             except NotIdentifiable:
                 continue
             if best is None or model.cost < best[1].cost:
                 best = (mode, model)
+        data["_fits"].pop(key, None)
         if best is None:
             data["friction_mode"] = None
             raise NotIdentifiable("every friction model that fits the first two thirds makes the loop unstable")
         data["friction_mode"] = best[0]
-        data["_fits"][key] = best[1]
+        try:
+            model = self.fit(("friction",), data, part, start=best[1].theta)
+        except NotIdentifiable:
+            model = best[1]
+        data["_fits"][key] = model if model.cost <= best[1].cost else best[1]
 
-    def fit(self, causes, data, part=None, start=None) -> FittedModel:
+    def fit(self, causes, data, part=None, start=None, budget=None) -> FittedModel:
         causes = tuple(c for c in _ORDER if c in causes)
         n = data["y"].size
         m = n if part is None else int(part[-1]) + 1
@@ -1137,8 +1160,11 @@ class Isolation(TimeSeriesKind):
                     r = self._evaluate(names, theta, data, m, held)[0]
                     trials.append((float(r @ r), self._to_z(names, theta)))
             trials.sort(key=lambda item: item[0])
-            z, cost = self._solve(names, trials[0][1], lo, hi, data, m, 25 if len(causes) == 1 else 12)
-        theta = self._from_z(names, z)
+            z, cost = self._solve(names, trials[0][1], lo, hi, data, m, budget or (25 if len(causes) == 1 else 12))
+        return self._finish(causes, names, self._from_z(names, z), data, m, key, cache=start is None)
+
+    def _finish(self, causes, names, theta, data, m, key, cache=True):
+        """The fitted model of ``theta`` on the first ``m`` samples (cached under ``key``)."""
         residual, (gain, offset), sim = self._evaluate(names, theta, data, m)
         if not np.all(np.isfinite(sim[0])):
             raise NotIdentifiable(f"every {' + '.join(causes) or 'nominal'} model that fits the first two thirds "
@@ -1167,8 +1193,8 @@ class Isolation(TimeSeriesKind):
         model.peak_command_Nm = float(np.max(np.abs(sim[1][s:m]))) if np.all(np.isfinite(sim[1])) else math.inf
         if "command-saturation" in causes:
             model.clipped_fraction = float(np.mean(np.abs(sim[1][s:m]) > params["limit_Nm"]))
-        if start is None:
-            cache[key] = model
+        if cache:
+            data["_fits"][key] = model
         return model
 
     def no_effect(self, cause, fitted):
