@@ -44,6 +44,7 @@ __all__ = [
     "Finding",
     "Diagnosis",
     "run_diagnosis",
+    "metadata_number",
 ]
 
 ALPHA = 1e-3
@@ -54,6 +55,20 @@ STRUCTURE_MIN_R2 = 0.10
 
 class NotIdentifiable(ValueError):
     """The record cannot identify the parameters a model needs; the message says which and why."""
+
+
+def metadata_number(record: Record, key: str, default: float) -> float:
+    """A positive number from the record's metadata ``key`` (``default`` if absent); refuses others."""
+    text = record.metadata.get(key)
+    if text is None:
+        return default
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (np.isfinite(value) and value > 0):
+        raise NotIdentifiable(f"{record.path or 'record'}: metadata {key} {text!r} is not a positive number")
+    return value
 
 
 @dataclass(frozen=True)

@@ -69,7 +69,8 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ...records import Record
-from ..engine import ALPHA, MIN_REDUCTION, CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind
+from ..engine import (ALPHA, MIN_REDUCTION, CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind,
+                      metadata_number)
 from ..statistics import Improvement, improvement_test
 from .mount import WeightedValidated
 
@@ -187,16 +188,7 @@ class AxisFriction(TableKind):
 
     @staticmethod
     def _metadata_number(record, key, default):
-        text = record.metadata.get(key)
-        if text is None:
-            return default
-        try:
-            value = float(text)
-        except ValueError:
-            value = float("nan")
-        if not (np.isfinite(value) and value > 0):
-            raise NotIdentifiable(f"{record.path or 'record'}: metadata {key} {text!r} is not a positive number")
-        return value
+        return metadata_number(record, key, default)
 
     def validate(self, causes, data) -> WeightedValidated:
         plain = super().validate(causes, data)

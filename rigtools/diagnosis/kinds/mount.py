@@ -55,7 +55,8 @@ from ...mount.fit import MIN_BAND_RATIO, MIN_FREQUENCIES, MIN_SPREAD_DB, level_g
 from ...mount.model import harmonic_balance, transmissibility
 from ...records import Record
 from ...shaker.accelerometer import SENSOR_RANGE_M_PER_S2
-from ..engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind, Validated
+from ..engine import (CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind, Validated,
+                      metadata_number)
 
 __all__ = ["Mount", "WeightedValidated", "level_groups", "measured_peaks"]
 
@@ -173,16 +174,7 @@ class Mount(TableKind):
 
     @staticmethod
     def _metadata_number(record, key, default):
-        text = record.metadata.get(key)
-        if text is None:
-            return default
-        try:
-            value = float(text)
-        except ValueError:
-            value = float("nan")
-        if not (np.isfinite(value) and value > 0):
-            raise NotIdentifiable(f"{record.path or 'record'}: metadata {key} {text!r} is not a positive number")
-        return value
+        return metadata_number(record, key, default)
 
     def not_identifiable(self, cause, data):
         if cause in ("friction-damping", "stiffening-spring"):
