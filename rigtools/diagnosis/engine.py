@@ -29,7 +29,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import config
 from ..records import Record
+from .catalogue import Cause, Context, evidence_fields
 from .statistics import (Improvement, Structure, effective_samples, fit_percent, improvement_test,
                          kfold_indices, structure_test)
 
@@ -47,10 +49,19 @@ __all__ = [
     "metadata_number",
 ]
 
-ALPHA = 1e-3
-MIN_REDUCTION = 0.05
-STRUCTURE_ALPHA = 1e-4
-STRUCTURE_MIN_R2 = 0.10
+config.register({
+    # the significance level of a finding
+    "diagnosis.alpha": 1e-3,
+    # the smallest relative fall of the held-out rms error a finding must bring
+    "diagnosis.min_reduction": 0.05,
+    # residual structure is reported as unexplained below this p-value and above this R^2
+    "diagnosis.structure_alpha": 1e-4,
+    "diagnosis.structure_min_r2": 0.10,
+    # the most causes one extended model holds
+    "diagnosis.max_causes": 3,
+})
+ALPHA = config.defaults["diagnosis.alpha"]
+MIN_REDUCTION = config.defaults["diagnosis.min_reduction"]
 
 
 class NotIdentifiable(ValueError):
@@ -79,6 +90,14 @@ class CauseInfo:
     parameters: tuple[str, ...]
     summary: str
 
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.parameters)
+
+    @property
+    def extra_parameters(self) -> int:
+        return len(self.parameters)
+
 
 @dataclass
 class FittedModel:
@@ -89,8 +108,8 @@ class FittedModel:
     predict: object  # callable(data) -> predicted output
     theta: np.ndarray | None = None  # internal parameter vector, a start for refits
 
-    def cause_parameters(self, info: CauseInfo) -> dict[str, float]:
-        return {p: self.parameters[p] for p in info.parameters}
+    def cause_parameters(self, info) -> dict[str, float]:
+        return {p: self.parameters[p] for p in info.names}
 
 
 @dataclass(frozen=True)
@@ -142,12 +161,18 @@ class ExperimentKind(ABC):
         """Why the record cannot identify ``cause`` (None if it can)."""
         return None
 
-    def no_effect(self, cause: str, fitted: FittedModel) -> bool:
-        """True if the fitted cause parameters amount to no effect at all."""
-        return False
-
-    def evidence(self, cause: str, fitted: FittedModel, before: list[Structure], gain: Improvement) -> str:
+    def no_effect(self, cause: str, fitted: FittedModel, ctx=None) -> bool:
+        """True if the fitted cause parameters amount to no effect at all (the declared
+        negligible ranges of :class:`~rigtools.diagnosis.catalogue.Cause`)."""
         info = self.causes[cause]
+        return isinstance(info, Cause) and info.is_negligible(fitted.parameters)
+
+    def evidence(self, cause: str, fitted: FittedModel, before: list[Structure], gain: Improvement,
+                 ctx=None) -> str:
+        """The evidence sentence of ``cause``: the declaration's template with the fitted numbers."""
+        info = self.causes[cause]
+        if isinstance(info, Cause):
+            return info.sentence(evidence_fields(fitted.parameters, gain.reduction, gain.p_value, before))
         params = ", ".join(f"{k} = {_fmt(v)}" for k, v in fitted.cause_parameters(info).items())
         return (f"{info.summary}: with {params} the held-out rms error falls by "
                 f"{100 * gain.reduction:.0f} % (one-sided p = {gain.p_value:.1g}).")
@@ -166,8 +191,9 @@ class TableKind(ExperimentKind):
     def subset(data: dict, rows):
         if rows is None:
             return data
-        return {k: (v[rows] if isinstance(v, np.ndarray) and v.shape[:1] == data["y"].shape[:1] else v)
-                for k, v in data.items()}
+        values = {k: (v[rows] if isinstance(v, np.ndarray) and v.shape[:1] == data["y"].shape[:1] else v)
+                  for k, v in data.items()}
+        return data.subset(values) if isinstance(data, Context) else values
 
     def validate(self, causes, data) -> Validated:
         n = data["y"].size
@@ -317,10 +343,30 @@ def _structures(kind: ExperimentKind, data, validated: Validated) -> list[Struct
     return [structure_test(validated.error, z, name, n_effective=n_eff) for name, z in kind.regressors(data).items()]
 
 
-def run_diagnosis(kind: ExperimentKind, record: Record, alpha: float = ALPHA,
-                  min_reduction: float = MIN_REDUCTION, max_causes: int = 3) -> Diagnosis:
-    """Diagnose ``record`` with the catalogue of ``kind`` (see the module docstring)."""
+def run_diagnosis(kind: ExperimentKind, record: Record, alpha: float | None = None,
+                  min_reduction: float | None = None, max_causes: int | None = None) -> Diagnosis:
+    """Diagnose ``record`` with the catalogue of ``kind`` (see the module docstring).
+
+    Parameters
+    ----------
+    kind : ExperimentKind
+        The kind of the record.
+    record : Record
+        A loaded record.
+    alpha, min_reduction, max_causes : optional
+        The decision's level, the smallest relative fall of the held-out rms error and
+        the largest number of causes (defaults ``config.defaults["diagnosis.*"]``).
+
+    Returns
+    -------
+    Diagnosis
+    """
+    alpha = config.get("diagnosis.alpha", alpha)
+    min_reduction = config.get("diagnosis.min_reduction", min_reduction)
+    max_causes = config.get("diagnosis.max_causes", max_causes)
     data = kind.prepare(record)
+    if not isinstance(data, Context):
+        data = Context(data, record)
     notes: list[str] = []
     testable = []
     for cause in kind.causes:
@@ -355,9 +401,9 @@ def run_diagnosis(kind: ExperimentKind, record: Record, alpha: float = ALPHA,
             except NotIdentifiable as exc:
                 notes.append(f"{cause} not tested with {list(current) or 'the nominal model'}: {exc}")
                 continue
-            if kind.no_effect(cause, model):
+            if kind.no_effect(cause, model, data):
                 continue
-            gain = improvement_test(current_val.error, val.error, len(kind.causes[cause].parameters),
+            gain = improvement_test(current_val.error, val.error, kind.causes[cause].extra_parameters,
                                     kind.correlated)
             if not gain.significant(alpha, min_reduction):
                 continue
@@ -368,7 +414,7 @@ def run_diagnosis(kind: ExperimentKind, record: Record, alpha: float = ALPHA,
         cause, model, val, gain = best
         findings.append(Finding(cause, model.cause_parameters(kind.causes[cause]), val.fit_percent,
                                 val.fit_percent - current_val.fit_percent,
-                                kind.evidence(cause, model, before, gain), gain.p_value, gain.reduction))
+                                kind.evidence(cause, model, before, gain, data), gain.p_value, gain.reduction))
         current = current + (cause,)
         current_model, current_val = model, val
 
@@ -379,7 +425,7 @@ def run_diagnosis(kind: ExperimentKind, record: Record, alpha: float = ALPHA,
         for cause in current:
             rest = tuple(c for c in current if c != cause)
             model, val = evaluate(rest)
-            loss = improvement_test(val.error, current_val.error, len(kind.causes[cause].parameters),
+            loss = improvement_test(val.error, current_val.error, kind.causes[cause].extra_parameters,
                                     kind.correlated)
             if not loss.significant(alpha, min_reduction):
                 notes.append(f"{cause} dropped: the other causes explain what it did")
@@ -404,7 +450,8 @@ def run_diagnosis(kind: ExperimentKind, record: Record, alpha: float = ALPHA,
             findings.append(f)
 
     remaining = [s for s in _structures(kind, data, current_val)
-                 if s.p_value < STRUCTURE_ALPHA and s.r_squared >= STRUCTURE_MIN_R2]
+                 if s.p_value < config.get("diagnosis.structure_alpha")
+                 and s.r_squared >= config.get("diagnosis.structure_min_r2")]
     structure = [f"the residual still follows {s.regressor} (a degree-{s.degree} polynomial explains "
                  f"{100 * s.r_squared:.0f} % of it, p = {s.p_value:.1g})" for s in remaining]
     return Diagnosis(

@@ -590,7 +590,7 @@ class AxisDynamics(TimeSeriesKind):
 
     # -- judgement --------------------------------------------------------------------
 
-    def no_effect(self, cause, fitted):
+    def no_effect(self, cause, fitted, ctx=None):
         """A friction level or an offset below 1 % of the force's rms, a spring whose force over
         the record's travel is below that, or a belt mode beyond the band: no effect."""
         p = fitted.parameters
@@ -609,7 +609,7 @@ class AxisDynamics(TimeSeriesKind):
             return p["f_Hz"] >= 0.79 * fitted.filter_Hz or p["screw_ratio"] <= _RHO_MIN + 0.01
         return False
 
-    def evidence(self, cause, fitted, before: list[Structure], gain):
+    def evidence(self, cause, fitted, before: list[Structure], gain, ctx=None):
         """One sentence: what the residual showed and what the cause did to it (the cause's numbers are
         the finding's own, refitted with the final model)."""
         by = {s.regressor: s for s in before}

@@ -374,7 +374,7 @@ class AxisFriction(TableKind):
         z = self.asymmetry_sigmas(self.fit(judge, data))
         return z, improvement_test(without.error, with_asym.error, extra)
 
-    def no_effect(self, cause, fitted):
+    def no_effect(self, cause, fitted, ctx=None):
         if cause == "asymmetric-friction":
             # a difference of levels alone is an offset, which torque-offset says with one
             # parameter: the slopes or humps must differ, or the asymmetry predict better
@@ -435,7 +435,7 @@ class AxisFriction(TableKind):
         low = a <= np.min(a) * 1.001
         return float(np.min(a)), float(np.mean(t[low]) - (icpt + slope * np.min(a)))
 
-    def evidence(self, cause, fitted, before: list[Structure], gain):
+    def evidence(self, cause, fitted, before: list[Structure], gain, ctx=None):
         data = self._data
         cut = f"cuts the held-out rms error by {100 * gain.reduction:.0f} % (p = {gain.p_value:.1g})"
         if cause == "stribeck":

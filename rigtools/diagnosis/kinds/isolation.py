@@ -1197,7 +1197,7 @@ class Isolation(TimeSeriesKind):
             data["_fits"][key] = model
         return model
 
-    def no_effect(self, cause, fitted):
+    def no_effect(self, cause, fitted, ctx=None):
         p = fitted.parameters
         if cause == "time-delay":
             # less than a tenth of a sample trades against the loop gain and the timing of friction's kicks
@@ -1208,7 +1208,7 @@ class Isolation(TimeSeriesKind):
             return p["Tc_Nm"] < MIN_FRICTION_FRACTION * fitted.rated_torque_Nm
         return False
 
-    def evidence(self, cause, fitted, before: list[Structure], gain):
+    def evidence(self, cause, fitted, before: list[Structure], gain, ctx=None):
         p = fitted.parameters
         cut = f"cuts the held-out rms error of the top by {100 * gain.reduction:.0f} % (p = {gain.p_value:.1g})"
         if cause == "resonance":

@@ -358,12 +358,12 @@ class Mount(TableKind):
         without = self._predict(causes, theta, data)
         return float(np.max(np.abs(with_cause - without) * data["w"]))
 
-    def no_effect(self, cause, fitted):
+    def no_effect(self, cause, fitted, ctx=None):
         # a cause that changes no row by three standard deviations of the error model is not one
         # the record shows, however much noise it fits
         return self.effect_size(cause, fitted) < MIN_EFFECT_SIGMAS
 
-    def evidence(self, cause, fitted, before: list[Structure], gain):
+    def evidence(self, cause, fitted, before: list[Structure], gain, ctx=None):
         p = fitted.parameters
         cut = f"cuts the held-out rms error by {100 * gain.reduction:.0f} % (p = {gain.p_value:.1g})"
         peaks = measured_peaks(self._memo_y_data) if self._memo_y_data is not None else []

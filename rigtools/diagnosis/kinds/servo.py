@@ -515,7 +515,7 @@ class Servo(TimeSeriesKind):
         model = self.fit(causes, data, part=train)
         return Validated(data["y"][test], self.held_out_prediction(model, data))
 
-    def no_effect(self, cause, fitted):
+    def no_effect(self, cause, fitted, ctx=None):
         p = fitted.parameters
         if cause == "dead-zone":
             return p["u0_V"] < 0.005
@@ -529,7 +529,7 @@ class Servo(TimeSeriesKind):
             return abs(p["k_neg_ratio"] - 1.0) < 0.005
         return False
 
-    def evidence(self, cause, fitted, before: list[Structure], gain):
+    def evidence(self, cause, fitted, before: list[Structure], gain, ctx=None):
         by = {s.regressor: s for s in before}
         p = fitted.parameters
         cut = f"cuts the held-out rms error by {100 * gain.reduction:.0f} % (p = {gain.p_value:.1g})"

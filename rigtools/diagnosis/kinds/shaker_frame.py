@@ -401,7 +401,7 @@ class ShakerFrame(TimeSeriesKind):
         return _FrameModel(tuple(causes), params, predict, theta)
 
     # -- judgement --------------------------------------------------------------------
-    def no_effect(self, cause, fitted):
+    def no_effect(self, cause, fitted, ctx=None):
         p = fitted.parameters
         if cause == "speed-ripple":
             return p["depth"] < 1e-4
@@ -412,7 +412,7 @@ class ShakerFrame(TimeSeriesKind):
             return getattr(fitted, "clipped_fraction", 0.0) < 0.005
         return False
 
-    def evidence(self, cause, fitted, before: list[Structure], gain):
+    def evidence(self, cause, fitted, before: list[Structure], gain, ctx=None):
         p = fitted.parameters
         by_name = {s.regressor: s for s in before}
         phase = max((by_name[k] for k in by_name if k.startswith("the crank angle")),

@@ -180,12 +180,12 @@ class ShakerStroke(TableKind):
         model_causes = tuple(causes)
         return FittedModel(model_causes, params, lambda dd, th=theta: self._predict(model_causes, th, dd), theta)
 
-    def no_effect(self, cause, fitted):
+    def no_effect(self, cause, fitted, ctx=None):
         if cause == "accelerometer-lowpass":
             return not np.isfinite(fitted.parameters["fc_Hz"]) or fitted.parameters["fc_Hz"] > 1e4
         return False
 
-    def evidence(self, cause, fitted, before: list[Structure], gain):
+    def evidence(self, cause, fitted, before: list[Structure], gain, ctx=None):
         by_name = {s.regressor: s for s in before}
         if cause == "mounting-offset":
             s = by_name["the carriage position x"]
