@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from rigtools.records import load_record
-from rigtools.shaker.stroke import setpoint_errors
+from rigtools.design.stroke import setpoint_errors
 from rigtools.virtual_rig.datasets import STROKE_RIG
 
 DATA = Path(__file__).resolve().parents[1] / "data"

@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from rigtools.shaker import TABLE_6_1, frame_position_mounted, frame_position_rootfind
+from rigtools.physics.linkage import TABLE_6_1, frame_position_mounted, frame_position_rootfind
 
 
 def run(quick: bool = False) -> dict:

@@ -1,7 +1,7 @@
 """isolation_ratio_paper_design, isolation_ratio_improved_min_1_10Hz, circle_tracking_error_mm_rms.
 
 The paper's four tests (Section VI) simulated on the virtual platform with the
-paper's design (:func:`rigtools.platform.vibration.paper_design`; friction
+paper's design (:func:`rigtools.design.vibration.paper_design`; friction
 compensation from the identified Stribeck curve): the isolation ratio, lower-base
 over upper-base acceleration amplitude at the excitation (for the sweep its
 minimum over 3-10 Hz), per test; the paper reports about 4 at 5 Hz (test 3) and
@@ -13,9 +13,9 @@ together, below 2 Hz) in mm rms.  ``quick`` runs the same (it takes ~20 s).
 """
 import numpy as np
 
-from rigtools.platform.campaign import dwell_isolation, run_test
-from rigtools.platform.parameters import axis
-from rigtools.platform.vibration import improved_design
+from rigtools.virtual_rig.campaign import dwell_isolation, run_test
+from rigtools.rigs.platform import axis
+from rigtools.design.vibration import improved_design
 
 
 def run(quick: bool = False) -> dict:

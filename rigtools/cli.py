@@ -17,8 +17,8 @@ def _fail(message: str) -> int:
 
 
 def _diagnose(args) -> int:
-    from .diagnosis import NotIdentifiable, diagnose
-    from .records import RecordError, load_record
+    from rigtools.diagnosis import NotIdentifiable, diagnose
+    from rigtools.records import RecordError, load_record
 
     try:
         record = load_record(args.record)
@@ -37,7 +37,7 @@ def _diagnose(args) -> int:
 
 
 def _validate(args) -> int:
-    from .records import RecordError, load_record
+    from rigtools.records import RecordError, load_record
 
     try:
         record = load_record(args.record)
@@ -49,8 +49,8 @@ def _validate(args) -> int:
 
 
 def _catalogue(args) -> int:
-    from .diagnosis import catalogue
-    from .experiments import EXPERIMENTS
+    from rigtools.diagnosis import catalogue
+    from rigtools.experiments import EXPERIMENTS
 
     cat = catalogue()
     if args.json:
@@ -69,7 +69,7 @@ def _catalogue(args) -> int:
 
 
 def _bench(args) -> int:
-    from .bench import run_benchmarks
+    from rigtools.bench import run_benchmarks
 
     only = [name.strip() for name in args.only.split(",")] if args.only else None
     results = run_benchmarks(quick=args.quick, only=only)

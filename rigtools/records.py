@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .experiments import EXPERIMENTS, ExperimentSpec, known_experiments
+from rigtools.experiments import EXPERIMENTS, ExperimentSpec, known_experiments
 
 __all__ = [
     "RecordError",

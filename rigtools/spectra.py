@@ -393,7 +393,7 @@ def plot_amplitude_spectrum(signal, sample_rate_hz, pad_factor: int = 1, ax=None
     DTFT, 4.43); with padding as a line (the denser sampling of 4.46).
     """
     import matplotlib.pyplot as plt
-    from .plotting import COLORS, PlotHandle
+    from rigtools.figures.style import COLORS, PlotHandle
 
     f, amp = amplitude_spectrum(signal, sample_rate_hz, pad_factor, window)
     if ax is None:
@@ -419,7 +419,7 @@ def plot_leakage(offset_bins: float = 0.4, pad_factor: int = 8, n_samples: int =
     bin is low by the scalloping factor; zero padding samples the same kernel more densely.
     """
     import matplotlib.pyplot as plt
-    from .plotting import COLORS, PlotHandle
+    from rigtools.figures.style import COLORS, PlotHandle
 
     n = int(n_samples)
     if n < 8:
@@ -457,7 +457,7 @@ def plot_tone_efficiency(study: ToneEfficiency, parameter: str = "frequency_hz",
     Lines: estimate_tone, zero_padded_peak, the bound.
     """
     import matplotlib.pyplot as plt
-    from .plotting import COLORS, PlotHandle
+    from rigtools.figures.style import COLORS, PlotHandle
 
     if parameter not in study.crlb:
         raise ValueError(f"plot_tone_efficiency: parameter must be one of {sorted(study.crlb)}")

@@ -19,8 +19,8 @@ from numbers import Real
 
 import matplotlib.pyplot as plt
 
-from .plotting import plot_shaker_state
-from .shaker.linkage import TABLE_6_1, ShakerGeometry
+from rigtools.figures.style import plot_shaker_state
+from rigtools.physics.linkage import TABLE_6_1, ShakerGeometry
 
 __all__ = ["explore", "linkage_explorer"]
 
@@ -50,7 +50,7 @@ def explore(plot_function, /, **sliders):
     Parameters
     ----------
     plot_function : a function of keyword arguments that draws one figure (and may return a
-        :class:`~rigtools.plotting.PlotHandle`, kept as ``.result``, not displayed).
+        :class:`~rigtools.figures.style.PlotHandle`, kept as ``.result``, not displayed).
     **sliders : for each argument to explore, a widget, or ``(min, max[, step])`` for a
         slider starting at the function's default, or any abbreviation ``interactive``
         accepts (a list for a drop-down, ``ipywidgets.fixed(value)``). Arguments not named
@@ -93,7 +93,7 @@ def linkage_explorer(geometry: ShakerGeometry = TABLE_6_1):
     """The shaker linkage and its frame motion, with sliders for the carriage position x
     (5-105 mm, the actuator's stroke range by (5.30)) and the crank angle (0-360 degrees).
 
-    Draws :func:`rigtools.plotting.plot_shaker_state`.
+    Draws :func:`rigtools.figures.style.plot_shaker_state`.
     """
     import ipywidgets as widgets
 

@@ -29,7 +29,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from rigtools.platform.parameters import axis
+from rigtools.rigs.platform import axis
 from rigtools.records import make_record
 from rigtools.virtual_rig.platform_axis import (AxisHardware, Drive, PositionController, VirtualAxis,
                                                 chirp_reference, friction_from_forces, multisine_reference,

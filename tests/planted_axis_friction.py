@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigtools.platform.parameters import Friction, axis
+from rigtools.physics.friction import Friction
+from rigtools.rigs.platform import axis
 from rigtools.records import make_record
 from rigtools.virtual_rig.platform_friction import FrictionTestRig, Misalignment
 

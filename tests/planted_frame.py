@@ -30,7 +30,7 @@ from scipy import signal as sps
 from scipy.integrate import solve_ivp
 
 from rigtools.records import Record
-from rigtools.shaker.linkage import TABLE_6_1, harmonic_amplitudes
+from rigtools.physics.linkage import TABLE_6_1, harmonic_amplitudes
 from rigtools.virtual_rig import Accelerometer, VirtualShaker
 from rigtools.virtual_rig.frame import FrameRig, InverterMotor, ReferenceExciter, frame_record
 

@@ -57,9 +57,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy import signal
 
-from rigtools.platform.friction import compensation_torque
-from rigtools.platform.parameters import Friction, axis
-from rigtools.platform.vibration import paper_design, position_gains
+from rigtools.design.compensation import compensation_torque
+from rigtools.physics.friction import Friction
+from rigtools.rigs.platform import axis
+from rigtools.design.vibration import paper_design, position_gains
 from rigtools.records import make_record
 from rigtools.virtual_rig.platform import PlatformHardware, Sensors, VirtualPlatformAxis
 

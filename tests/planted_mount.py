@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigtools.mount import harmonic_balance
+from rigtools.physics.mount import harmonic_balance
 from rigtools.records import make_record
 from rigtools.virtual_rig import Accelerometer
 from rigtools.virtual_rig.mount import VirtualMount

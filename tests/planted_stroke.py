@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rigtools.records import make_record
-from rigtools.shaker.linkage import TABLE_6_1, frame_position_rootfind
+from rigtools.physics.linkage import TABLE_6_1, frame_position_rootfind
 from rigtools.virtual_rig import Accelerometer, VirtualShaker
 
 CAUSES = ("mounting-offset", "accelerometer-lowpass", None)

@@ -11,7 +11,7 @@ from rigtools.identification import (GrayBoxModel, IdentificationError, continuo
                                      sampled_kalman_gain, sampled_noise_covariance)
 from rigtools.identification.graybox import _filter_outputs
 from rigtools.diagnosis.statistics import whiteness
-from rigtools.shaker.servo import SERVO_INNOVATIONS, SERVO_OUTPUT_ERROR, ServoModel
+from rigtools.physics.servo import SERVO_INNOVATIONS, SERVO_OUTPUT_ERROR, ServoModel
 
 K, TAU, X0, DT = 8.0, 0.07, 50.0, 0.01
 THETA = np.array([-1 / TAU, K / TAU, X0])

@@ -1,4 +1,4 @@
-"""The hammer test (rigtools.platform.hammer), the virtual platform axis (rigtools.virtual_rig.platform_axis)
+"""The hammer test (rigtools.identification.hammer), the virtual platform axis (rigtools.virtual_rig.platform_axis)
 and the axis-dynamics kind: closed forms, planted truths, the records of data/platform and refusals."""
 import math
 from pathlib import Path
@@ -15,10 +15,10 @@ from scipy import signal  # noqa: E402
 
 from rigtools.diagnosis import NotIdentifiable, diagnose  # noqa: E402
 from rigtools.diagnosis.kinds.axis_dynamics import AxisDynamics, belt_filter, plot_held_out_force  # noqa: E402
-from rigtools.platform import hammer as hm  # noqa: E402
-from rigtools.platform.axis_model import belt_modes  # noqa: E402
-from rigtools.platform.parameters import axis  # noqa: E402
-from rigtools.platform.vibration import conditioning  # noqa: E402
+from rigtools.identification import hammer as hm
+from rigtools.physics.axis import belt_modes
+from rigtools.rigs.platform import axis
+from rigtools.physics.conditioning import conditioning
 from rigtools.records import make_record  # noqa: E402
 from rigtools.virtual_rig.platform_axis import (CLEAN_AXIS, AxisHardware, Drive,  # noqa: E402
                                                 PositionController, VirtualAxis, chirp_reference,

@@ -10,9 +10,10 @@ from scipy import signal
 from rigtools.diagnosis import NotIdentifiable, catalogue, diagnose
 from rigtools.diagnosis.kinds.isolation import (DESIGNS, Isolation, IsolationLoop, LoopCauses, base_acceleration,
                                                 design_for)
-from rigtools.platform.campaign import compensation_for, run_test
-from rigtools.platform.parameters import axis
-from rigtools.platform.vibration import closed_loop, conditioning, paper_design
+from rigtools.virtual_rig.campaign import compensation_for, run_test
+from rigtools.rigs.platform import axis
+from rigtools.design.vibration import closed_loop, paper_design
+from rigtools.physics.conditioning import conditioning
 from rigtools.records import make_record
 from rigtools.virtual_rig.platform import PlatformHardware, Sensors, VirtualPlatformAxis, sweep_base
 

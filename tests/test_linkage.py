@@ -4,21 +4,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from rigtools.shaker import (
-    TABLE_6_1,
-    ShakerGeometry,
-    actuator_length,
-    carriage_distance,
-    displacement_amplitude,
-    frame_displacement_approximate,
-    frame_position_exact,
-    frame_position_mounted,
-    frame_position_rootfind,
-    fundamental_amplitude,
-    harmonic_amplitudes,
-    rocker_angle,
-    rocker_angle_rootfind,
-)
+from rigtools.physics.linkage import TABLE_6_1, ShakerGeometry, actuator_length, carriage_distance, displacement_amplitude, frame_displacement_approximate, frame_position_exact, frame_position_mounted, frame_position_rootfind, fundamental_amplitude, harmonic_amplitudes, rocker_angle, rocker_angle_rootfind
 
 THETA = np.linspace(0.0, 2 * np.pi, 721)
 GEOMETRIES = [

@@ -6,9 +6,8 @@ import pytest
 
 from rigtools.diagnosis import NotIdentifiable
 from rigtools.diagnosis.kinds.mount import Mount, level_groups, measured_peaks
-from rigtools.mount import (BOOK_MOUNT, LinearMount, RollDamperMount, backbone_frequency, dynamic_mass_ratio,
-                            equivalent_damping_ratio, fit_linear_mount, harmonic_balance, stick_level,
-                            transmissibility)
+from rigtools.physics.mount import BOOK_MOUNT, LinearMount, RollDamperMount, backbone_frequency, dynamic_mass_ratio, equivalent_damping_ratio, harmonic_balance, stick_level, transmissibility
+from rigtools.identification.mount import fit_linear_mount
 from rigtools.records import make_record
 from rigtools.virtual_rig.mount import VirtualMount, book_frequencies
 
@@ -308,8 +307,7 @@ def _units(ax):
 
 
 def test_figures_draw_what_they_document(agg):
-    from rigtools.mount.figures import (plot_mount_diagnosis, plot_nls_paths, plot_record_levels,
-                                        plot_roll_damper, plot_transmissibility_family)
+    from rigtools.figures.mount import plot_mount_diagnosis, plot_nls_paths, plot_record_levels, plot_roll_damper, plot_transmissibility_family
     from rigtools.diagnosis import diagnose
 
     h = plot_transmissibility_family(8.0, zetas=(0.05, 0.2))

@@ -6,7 +6,7 @@ from scipy.optimize import least_squares
 
 from rigtools.identification import linear_regression
 from rigtools.identification.nls import fit_curve, gauss_newton, levenberg_marquardt, numerical_jacobian
-from rigtools.mount import transmissibility_db
+from rigtools.physics.mount import transmissibility_db
 
 
 def decay_problem(seed=0, n=40, sigma=0.01):

@@ -7,8 +7,9 @@ import pytest
 
 from rigtools.diagnosis import NotIdentifiable, diagnose
 from rigtools.diagnosis.kinds import KINDS
-from rigtools.platform import friction as F
-from rigtools.platform.parameters import AXES, Friction, axis
+from rigtools.identification import friction as F
+from rigtools.rigs.platform import AXES, axis
+from rigtools.physics.friction import Friction
 from rigtools.records import load_record, make_record
 from rigtools.virtual_rig.platform_friction import (FRICTION_CLEAN_RIG, FRICTION_OFFSET_RIG, FRICTION_X_RIG,
                                                     FrictionTestRig, Misalignment)

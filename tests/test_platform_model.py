@@ -12,10 +12,10 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import scipy.linalg  # noqa: E402
 
-from rigtools.platform import axis_model as am  # noqa: E402
-from rigtools.platform import figures  # noqa: E402
-from rigtools.platform import pneumatic as pn  # noqa: E402
-from rigtools.platform.parameters import AXES, GRAVITY, LIMITS, axis, parameter_table  # noqa: E402
+from rigtools.physics import axis as am
+from rigtools.figures import platform as figures
+from rigtools.physics import pneumatic as pn
+from rigtools.rigs.platform import AXES, GRAVITY, LIMITS, axis, parameter_table
 
 NAMES = ("x", "y", "z")
 TAU = 2 * math.pi

@@ -5,12 +5,12 @@ import warnings
 import numpy as np
 import pytest
 
-from rigtools.platform.axis_model import open_loop_transmissibility
-from rigtools.platform.campaign import TESTS, dwell_isolation, run_test, tone_amplitude
-from rigtools.platform.parameters import Friction, axis
-from rigtools.platform.vibration import (PAPER_MU, Conditioning, closed_loop, conditioning, improved_design,
-                                         isolation_ratio, mu_for_isolation, notch, paper_design, position_gains,
-                                         regulator, sensitivity, stability_margins)
+from rigtools.physics.axis import open_loop_transmissibility
+from rigtools.virtual_rig.campaign import TESTS, dwell_isolation, run_test, tone_amplitude
+from rigtools.physics.friction import Friction
+from rigtools.rigs.platform import axis
+from rigtools.design.vibration import PAPER_MU, closed_loop, improved_design, isolation_ratio, mu_for_isolation, notch, paper_design, position_gains, regulator, sensitivity, stability_margins
+from rigtools.physics.conditioning import Conditioning, conditioning
 from rigtools.virtual_rig.platform import (PlatformHardware, Sensors, VirtualPlatformAxis, circle_reference,
                                            sine_base, stribeck_torque, sweep_base)
 

@@ -8,9 +8,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from rigtools import plotting, widgets  # noqa: E402
-from rigtools.plotting import COLORS, PlotHandle  # noqa: E402
-from rigtools.shaker import TABLE_6_1, frame_position_exact  # noqa: E402
+from rigtools.figures import style as plotting
+from rigtools import widgets
+from rigtools.figures.style import COLORS, PlotHandle
+from rigtools.physics.linkage import TABLE_6_1, frame_position_exact
 
 UNIT = plotting._UNIT
 

@@ -12,40 +12,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from rigtools.platform.campaign import CIRCLE_PERIOD_S, CIRCLE_RADIUS_M, tone_amplitude, tracking_error_m
-from rigtools.platform.figures import frequency_response
-from rigtools.platform.figures_control import (
-    belt_mode,
-    belt_mode_damping,
-    describing_gain,
-    error_stats,
-    friction_disturbance_error,
-    hold_reference,
-    limit_cycle_prediction,
-    placed_poles,
-    plot_belt_damping,
-    plot_block_diagram,
-    plot_circle,
-    plot_compensation_near_zero,
-    plot_limit_cycle,
-    plot_position_loop,
-    plot_position_poles,
-    plot_position_transmissibility,
-    plot_setpoint_response,
-    plot_slow_move,
-    plot_speed_filter,
-    position_loop_transmissibility,
-    quasi_static_error,
-    rigid_loop_polynomial,
-    setpoint_response,
-    simulate,
-    slow_move_reference,
-    speed_filter,
-    virtual_mass_poles,
-)
-from rigtools.platform.friction import symmetric_friction
-from rigtools.platform.parameters import axis
-from rigtools.platform.vibration import closed_loop, paper_design, position_gains
+from rigtools.virtual_rig.campaign import CIRCLE_PERIOD_S, CIRCLE_RADIUS_M, tone_amplitude, tracking_error_m
+from rigtools.figures.platform import frequency_response
+from rigtools.figures.position import belt_mode, belt_mode_damping, describing_gain, error_stats, friction_disturbance_error, hold_reference, limit_cycle_prediction, placed_poles, plot_belt_damping, plot_block_diagram, plot_circle, plot_compensation_near_zero, plot_limit_cycle, plot_position_loop, plot_position_poles, plot_position_transmissibility, plot_setpoint_response, plot_slow_move, plot_speed_filter, position_loop_transmissibility, quasi_static_error, rigid_loop_polynomial, setpoint_response, simulate, slow_move_reference, speed_filter, virtual_mass_poles
+from rigtools.physics.friction import symmetric_friction
+from rigtools.rigs.platform import axis
+from rigtools.design.vibration import closed_loop, paper_design, position_gains
 from rigtools.virtual_rig.platform import circle_reference, sine_base
 
 TAU = 2 * math.pi

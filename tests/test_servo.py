@@ -11,9 +11,7 @@ from rigtools.diagnosis import KINDS, NotIdentifiable, diagnose
 from rigtools.diagnosis.kinds.servo import Servo, _play, simulate_servo
 from rigtools.identification import IdentificationError
 from rigtools.records import load_record, make_record
-from rigtools.shaker.servo import (SERVO_NOMINAL, ServoModel, command_holds, compensate_dead_zone, dead_zone,
-                                   fit_dead_zone, identify_servo, measurement_noise_variance, plot_servo_fit,
-                                   plot_servo_record, plot_setpoint_runs, plot_static_velocity, static_velocities)
+from rigtools.physics.servo import SERVO_NOMINAL, ServoModel, command_holds, compensate_dead_zone, dead_zone, fit_dead_zone, identify_servo, measurement_noise_variance, plot_servo_fit, plot_servo_record, plot_setpoint_runs, plot_static_velocity, static_velocities
 from rigtools.virtual_rig.servo import OpenLoop, PController, Potentiometer, ServoHardware, VirtualServo
 
 DT = 0.01

@@ -3,13 +3,12 @@ import control as ct
 import numpy as np
 import pytest
 
-from rigtools.control import (DifferenceEquations, PolePlacementError, approximate_observer_gain,
-                              bisector_poles, design_observer_state_feedback, dead_band_mm,
-                              discretise_design, feedback_compensator, loop_margins, noise_to_control_gain,
-                              prefilter, sample_plant, sampled_poles, setpoint_steps, simulate_servo_loop,
-                              step_metrics)
+from rigtools.design.discrete import DifferenceEquations, approximate_observer_gain, discretise_design, sample_plant, sampled_poles
+from rigtools.design.state_feedback import PolePlacementError, bisector_poles, design_observer_state_feedback
+from rigtools.design.servo_loop import dead_band_mm, setpoint_steps, simulate_servo_loop, step_metrics
+from rigtools.design.sensitivity import feedback_compensator, loop_margins, noise_to_control_gain, prefilter
 from rigtools.records import parse_record, format_record
-from rigtools.shaker.servo import DAQ_RATE_HZ, SERVO_NOMINAL, U_MAX_V, ServoModel
+from rigtools.physics.servo import DAQ_RATE_HZ, SERVO_NOMINAL, U_MAX_V, ServoModel
 
 T = 1.0 / DAQ_RATE_HZ
 K_SERVO, TAU = SERVO_NOMINAL.k_mm_per_Vs, SERVO_NOMINAL.tau_s

@@ -3,13 +3,10 @@ import control as ct
 import numpy as np
 import pytest
 
-from rigtools.control import (HALF_POWER_DB, PolePlacementError, bisector_poles, complementary_sensitivity,
-                              design_observer_state_feedback, feedback_compensator, half_power_bandwidth,
-                              loop_gain, loop_margins, observer_gain, peak_gain, plant_of, pole_pair,
-                              prefilter, reference_gain, require_controllable, sensitivity,
-                              stability_margins_of, state_feedback_gain, uncontrollable_modes,
-                              unobservable_modes)
-from rigtools.shaker.servo import SERVO_NOMINAL, ServoModel
+from rigtools.design.sensitivity import sensitivity
+from rigtools.design.sensitivity import HALF_POWER_DB, complementary_sensitivity, feedback_compensator, half_power_bandwidth, loop_gain, loop_margins, peak_gain, plant_of, prefilter, stability_margins_of
+from rigtools.design.state_feedback import PolePlacementError, bisector_poles, design_observer_state_feedback, observer_gain, pole_pair, reference_gain, require_controllable, state_feedback_gain, uncontrollable_modes, unobservable_modes
+from rigtools.physics.servo import SERVO_NOMINAL, ServoModel
 
 K_SERVO, TAU = SERVO_NOMINAL.k_mm_per_Vs, SERVO_NOMINAL.tau_s
 W = np.logspace(-1, 3, 60)

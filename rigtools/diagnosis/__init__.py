@@ -1,7 +1,7 @@
 """Diagnosis: name what a model gets wrong on measured data, extend it, measure the gain."""
-from .engine import Diagnosis, Finding, NotIdentifiable, run_diagnosis
-from .kinds import KINDS
-from .statistics import fit_percent, improvement_test, kfold_indices, structure_test, whiteness
+from rigtools.diagnosis.engine import Diagnosis, Finding, NotIdentifiable, run_diagnosis
+from rigtools.diagnosis.kinds import KINDS
+from rigtools.diagnosis.statistics import fit_percent, improvement_test, kfold_indices, structure_test, whiteness
 
 __all__ = ["diagnose", "catalogue", "Diagnosis", "Finding", "NotIdentifiable", "KINDS",
            "fit_percent", "whiteness", "kfold_indices", "improvement_test", "structure_test"]
@@ -9,7 +9,7 @@ __all__ = ["diagnose", "catalogue", "Diagnosis", "Finding", "NotIdentifiable", "
 
 def diagnose(record, **options) -> Diagnosis:
     """Diagnose a record (a :class:`rigtools.records.Record` or a path to one)."""
-    from ..records import Record, load_record
+    from rigtools.records import Record, load_record
 
     if not isinstance(record, Record):
         record = load_record(record)

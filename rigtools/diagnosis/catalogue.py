@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
-from ..identification.search import Parameter, ParameterSpace
+from rigtools.identification.search import Parameter, ParameterSpace
 
 __all__ = ["Cause", "Context", "evidence_fields"]
 

@@ -29,10 +29,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import config
-from ..records import Record
-from .catalogue import Cause, Context, evidence_fields
-from .statistics import (Improvement, Structure, effective_samples, fit_percent, improvement_test,
+from rigtools import config
+from rigtools.records import Record
+from rigtools.diagnosis.catalogue import Cause, Context, evidence_fields
+from rigtools.diagnosis.statistics import (Improvement, Structure, effective_samples, fit_percent, improvement_test,
                          kfold_indices, structure_test)
 
 __all__ = [

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from ..fit import fit_percent
+from rigtools.fit import fit_percent
 
 __all__ = [
     "fit_percent",

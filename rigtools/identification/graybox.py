@@ -42,7 +42,7 @@ import numpy as np
 from scipy import linalg, signal, stats
 from scipy.optimize import least_squares
 
-from ..fit import fit_percent as _fit_percent
+from rigtools.fit import fit_percent as _fit_percent
 
 __all__ = ["IdentificationError", "GrayBoxModel", "GrayBoxFit", "fit_graybox", "sampled_noise_covariance",
            "sampled_kalman_gain", "continuous_kalman_gain"]

@@ -27,7 +27,7 @@ from typing import Callable, Sequence
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..fit import fit_percent
+from rigtools.fit import fit_percent
 
 __all__ = [
     "NLSResult",

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..fit import fit_percent
+from rigtools.fit import fit_percent
 
 __all__ = ["LinearRegression", "linear_regression"]
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import least_squares
 
-from .. import config
+from rigtools import config
 
 __all__ = ["Parameter", "ParameterSpace", "SearchResult", "multistart_least_squares"]
 

@@ -4,6 +4,6 @@ They are kept apart from the models the book teaches.  They write records in
 exactly the format a real rig would (:mod:`rigtools.records`), so every routine
 that reads a record cannot tell them from measurements.
 """
-from .shaker import Accelerometer, VirtualShaker, operating_grid
+from rigtools.virtual_rig.shaker import Accelerometer, VirtualShaker, operating_grid
 
 __all__ = ["Accelerometer", "VirtualShaker", "operating_grid"]

@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..records import Record, make_record
-from ..shaker.components import TABLE_6_2, TABLE_6_3, FrequencyInverter, Potentiometer
-from ..spectra import estimate_tone
-from .shaker import VirtualShaker
+from rigtools.records import Record, make_record
+from rigtools.physics.components import TABLE_6_2, TABLE_6_3, FrequencyInverter, Potentiometer
+from rigtools.spectra import estimate_tone
+from rigtools.virtual_rig.shaker import VirtualShaker
 
 __all__ = ["potentiometer_calibration", "inverter_experiment"]
 

@@ -9,16 +9,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from ..records import Record, save_record
-from ..shaker.linkage import TABLE_6_1
-from .components import inverter_experiment, potentiometer_calibration
-from .shaker import Accelerometer, VirtualShaker
-from .mount import DASHPOT_RIG, ROLL_DAMPER_RIG, SECOND_MODE_RIG, STIFFENING_RIG
-from .frame import FrameRig, InverterMotor, ReferenceExciter
-from .servo import ServoHardware, VirtualServo
-from .platform_friction import FRICTION_CLEAN_RIG, FRICTION_OFFSET_RIG, FRICTION_X_RIG
-from .platform import PlatformHardware, VirtualPlatformAxis, sweep_base
-from .platform_axis import (axis_belt_record, axis_clean_record, axis_stribeck_record, axis_x_record,
+from rigtools.records import Record, save_record
+from rigtools.physics.linkage import TABLE_6_1
+from rigtools.virtual_rig.components import inverter_experiment, potentiometer_calibration
+from rigtools.virtual_rig.shaker import Accelerometer, VirtualShaker
+from rigtools.virtual_rig.mount import DASHPOT_RIG, ROLL_DAMPER_RIG, SECOND_MODE_RIG, STIFFENING_RIG
+from rigtools.virtual_rig.frame import FrameRig, InverterMotor, ReferenceExciter
+from rigtools.virtual_rig.servo import ServoHardware, VirtualServo
+from rigtools.virtual_rig.platform_friction import FRICTION_CLEAN_RIG, FRICTION_OFFSET_RIG, FRICTION_X_RIG
+from rigtools.virtual_rig.platform import PlatformHardware, VirtualPlatformAxis, sweep_base
+from rigtools.virtual_rig.platform_axis import (axis_belt_record, axis_clean_record, axis_stribeck_record, axis_x_record,
                             axis_z_balance_record)
 
 __all__ = ["DATASETS", "Dataset", "STROKE_RIG", "write_all"]
@@ -38,9 +38,10 @@ def _isolation_record(title: str, seed: int, f1_Hz: float = 10.0, **planted) -> 
     6 m/s^2 over 7.5 s (8 s recorded), the axis's friction reduced to the viscous part the design
     compensates, a 0.5 mN m torque ripple, the default accelerometers; ``planted`` goes to the
     hardware (resonance_Hz, extra_delay_s, torque_limit_Nm, sensor_filter_Hz)."""
-    from ..platform.parameters import Friction, axis
-    from ..platform.vibration import paper_design
-    from ..records import make_record
+    from rigtools.physics.friction import Friction
+    from rigtools.rigs.platform import axis
+    from rigtools.design.vibration import paper_design
+    from rigtools.records import make_record
 
     p = axis("y")
     c = p.c_Nms
@@ -54,8 +55,8 @@ def _isolation_record(title: str, seed: int, f1_Hz: float = 10.0, **planted) -> 
 
 def _isolation_friction_record(seed: int) -> Record:
     """The paper's test 4 on the virtual platform, friction and compensation as the campaign has them."""
-    from ..platform.campaign import TESTS, run_test
-    from ..records import make_record
+    from rigtools.virtual_rig.campaign import TESTS, run_test
+    from rigtools.records import make_record
 
     run = run_test(4, seed=seed).run
     return make_record("isolation", {"time [s]": run.time.round(6), "base [m/s^2]": run.base, "top [m/s^2]": run.top},
@@ -219,7 +220,7 @@ DATASETS = (
             lambda: _isolation_record("y sweep 3-50 Hz, the top accelerometer on a 130 Hz mode", 45, f1_Hz=50.0,
                                       resonance_Hz=130.0, resonance_zeta=0.05)),
     Dataset("platform/isolation_friction.csv",
-            "The paper's test 4 as the campaign runs it (`rigtools.platform.campaign.run_test(4)`): a 3-10 Hz sweep "
+            "The paper's test 4 as the campaign runs it (`rigtools.virtual_rig.campaign.run_test(4)`): a 3-10 Hz sweep "
             "of 6 m/s^2 over 14 s on the y axis with its full direction-dependent Stribeck friction (Karnopp "
             "stick-slip) and the book's compensation of it (the identified curve on the encoder speed filtered at "
             "10 Hz, nothing below 0.5 rad/s, where it reads the set-point's speed), 15 s recorded (seed 46).",

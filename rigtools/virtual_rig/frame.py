@@ -30,9 +30,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..records import Record, make_record
-from ..shaker.linkage import frame_position_mounted
-from .shaker import G, Accelerometer, VirtualShaker
+from rigtools.records import Record, make_record
+from rigtools.physics.linkage import frame_position_mounted
+from rigtools.virtual_rig.shaker import G, Accelerometer, VirtualShaker
 
 __all__ = ["InverterMotor", "FrameRig", "ReferenceExciter", "frame_record"]
 

@@ -42,11 +42,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from ..mount.model import BOOK_MOUNT, dynamic_mass_ratio, harmonic_balance
-from ..records import Record, make_record
-from ..shaker.linkage import TABLE_6_1, ShakerGeometry, frame_position_mounted
-from ..spectra import estimate_tone, fit_harmonics
-from .shaker import Accelerometer
+from rigtools.physics.mount import BOOK_MOUNT, dynamic_mass_ratio, harmonic_balance
+from rigtools.records import Record, make_record
+from rigtools.physics.linkage import TABLE_6_1, ShakerGeometry, frame_position_mounted
+from rigtools.spectra import estimate_tone, fit_harmonics
+from rigtools.virtual_rig.shaker import Accelerometer
 
 __all__ = ["VirtualMount", "BOOK_LEVELS_M_PER_S2", "book_frequencies", "ROLL_DAMPER_RIG", "DASHPOT_RIG",
            "STIFFENING_RIG", "SECOND_MODE_RIG"]

@@ -2,10 +2,10 @@
 
 What is simulated (none of it is the book's design model, which is linear):
 
-* the axis: the two-inertia model of eq. (8) (:mod:`rigtools.platform.axis_model`)
+* the axis: the two-inertia model of eq. (8) (:mod:`rigtools.physics.axis`)
   driven by the motor torque, with the lower base's acceleration a_b as the
   inertial torque -M r a_b on the screw and, at the screw, a direction-dependent
-  Stribeck friction (:class:`rigtools.platform.parameters.Friction`) with static
+  Stribeck friction (:class:`rigtools.rigs.platform.Friction`) with static
   friction: the linear part is stepped exactly (zero-order hold at 4 kHz), the
   friction torque by a Karnopp stick-slip rule (the axis sticks when the torque
   that would stop it is within the static level);
@@ -33,9 +33,12 @@ import control as ct
 import numpy as np
 from scipy.linalg import expm
 
-from ..platform.axis_model import axis_state_space
-from ..platform.parameters import ENCODER_COUNTS_PER_REV, AxisParameters, Friction
-from ..platform.vibration import Conditioning, VibrationDesign, conditioning, discrete_controller, position_gains
+from rigtools.physics.axis import axis_state_space
+from rigtools.rigs.platform import ENCODER_COUNTS_PER_REV
+from rigtools.physics.friction import Friction
+from rigtools.physics.axis import AxisParameters
+from rigtools.physics.conditioning import Conditioning, conditioning
+from rigtools.design.vibration import VibrationDesign, discrete_controller, position_gains
 
 __all__ = ["Sensors", "PlatformHardware", "PlatformRun", "VirtualPlatformAxis", "sine_base", "sweep_base",
            "circle_reference", "stribeck_torque"]

@@ -5,10 +5,10 @@ apart from the models the book teaches.  What it simulates:
 
 * **the axis**: two inertias, the screw side J* (the moving mass reflected
   through the lead) and the motor side J_m*, on a belt of torsional stiffness
-  k_t and damping c_b (:class:`~rigtools.platform.parameters.AxisParameters`),
+  k_t and damping c_b (:class:`~rigtools.rigs.platform.AxisParameters`),
   or, for a rigid transmission, one inertia J* + J_m*;
 * **friction at the screw**: the direction-dependent Stribeck law of
-  :class:`~rigtools.platform.parameters.Friction` with its static level, by a
+  :class:`~rigtools.rigs.platform.Friction` with its static level, by a
   Karnopp stick-slip rule: a sliding screw that would cross zero speed within a
   step stops, and a screw at rest stays there while the torque on it is within
   the static friction of that direction;
@@ -42,9 +42,11 @@ import control as ct
 import numpy as np
 from scipy import signal
 
-from ..platform.parameters import ENCODER_COUNTS_PER_REV, SAMPLE_RATE_HZ, AxisParameters, Friction, axis
-from ..platform.vibration import Conditioning, conditioning
-from ..records import Record, make_record
+from rigtools.rigs.platform import ENCODER_COUNTS_PER_REV, SAMPLE_RATE_HZ, axis
+from rigtools.physics.friction import Friction
+from rigtools.physics.axis import AxisParameters
+from rigtools.physics.conditioning import Conditioning, conditioning
+from rigtools.records import Record, make_record
 
 __all__ = ["Drive", "PositionController", "AxisHardware", "AxisRun", "HammerTest", "VirtualAxis",
            "NO_FRICTION", "multisine_reference", "chirp_reference", "random_reference", "traverse_reference",

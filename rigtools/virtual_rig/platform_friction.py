@@ -2,11 +2,11 @@
 
 What is simulated (none of it is the book's friction model, which is a static curve):
 
-* the axis: the two-inertia model of eq. (8) (:func:`rigtools.platform.axis_model.matrices`,
+* the axis: the two-inertia model of eq. (8) (:func:`rigtools.physics.axis.matrices`,
   motor and screw coupled by the belt), stepped exactly over 0.25 ms (zero-order hold,
   :func:`scipy.linalg.expm`), every run of a test in parallel;
 * friction at the screw: the direction-dependent Stribeck law of the axis
-  (:class:`rigtools.platform.parameters.Friction`, or one given), times a factor that
+  (:class:`rigtools.rigs.platform.Friction`, or one given), times a factor that
   grows along the stroke away from the point where guides and screw are in line
   (:class:`Misalignment`, a V shape the book's models do not have), times a random
   run-to-run factor (temperature, lubricant film); at rest a Karnopp stick-slip rule:
@@ -34,9 +34,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.linalg import expm
 
-from ..platform.axis_model import matrices
-from ..platform.parameters import ENCODER_COUNTS_PER_REV, SAMPLE_RATE_HZ, AxisParameters, Friction, axis
-from ..records import Record, make_record
+from rigtools.physics.axis import matrices
+from rigtools.rigs.platform import ENCODER_COUNTS_PER_REV, SAMPLE_RATE_HZ, axis
+from rigtools.physics.friction import Friction
+from rigtools.physics.axis import AxisParameters
+from rigtools.records import Record, make_record
 
 __all__ = ["ENCODER_COUNTS_PER_REV", "DEFAULT_SPEEDS", "Misalignment", "BreakawayRun", "ConstantVelocityRuns",
            "FrictionTestRig", "FRICTION_X_RIG", "FRICTION_CLEAN_RIG", "FRICTION_OFFSET_RIG"]

@@ -47,8 +47,8 @@ from typing import Callable
 import numpy as np
 from scipy import linalg, optimize, signal
 
-from ..records import Record, make_record
-from ..shaker.servo import DAQ_RATE_HZ, SERVO_NOMINAL, U_MAX_V
+from rigtools.records import Record, make_record
+from rigtools.physics.servo import DAQ_RATE_HZ, SERVO_NOMINAL, U_MAX_V
 
 __all__ = [
     "ServoHardware",

@@ -17,9 +17,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy import signal as sps
 
-from ..records import Record, make_record
-from ..shaker.linkage import TABLE_6_1, ShakerGeometry, frame_position_mounted, fundamental_amplitude
-from ..spectra import estimate_tone, fit_harmonics
+from rigtools.records import Record, make_record
+from rigtools.physics.linkage import TABLE_6_1, ShakerGeometry, frame_position_mounted, fundamental_amplitude
+from rigtools.spectra import estimate_tone, fit_harmonics
 
 __all__ = ["Accelerometer", "VirtualShaker", "operating_grid"]
 

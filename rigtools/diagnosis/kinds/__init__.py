@@ -1,11 +1,11 @@
 """The experiment kinds the diagnosis knows, by name."""
-from .shaker_stroke import ShakerStroke
-from .mount import Mount
-from .shaker_frame import ShakerFrame
-from .servo import Servo
-from .axis_friction import AxisFriction
-from .isolation import Isolation
-from .axis_dynamics import AxisDynamics
+from rigtools.diagnosis.kinds.shaker_stroke import ShakerStroke
+from rigtools.diagnosis.kinds.mount import Mount
+from rigtools.diagnosis.kinds.shaker_frame import ShakerFrame
+from rigtools.diagnosis.kinds.servo import Servo
+from rigtools.diagnosis.kinds.axis_friction import AxisFriction
+from rigtools.diagnosis.kinds.isolation import Isolation
+from rigtools.diagnosis.kinds.axis_dynamics import AxisDynamics
 
 KINDS = {k.name: k for k in (ShakerStroke(), Mount(), ShakerFrame(), Servo(), AxisFriction(), Isolation(), AxisDynamics(),)}
 

@@ -71,7 +71,7 @@ Causes (each an extension of the nominal model; friction acts on the screw):
 
   f the friction and spring forces at the screw.  G's pole, w0 sqrt(1 - rho) =
   sqrt(k / J*), is the screw side swinging on the belt against the motor (the
-  locked-motor frequency of :func:`rigtools.platform.axis_model.belt_modes`);
+  locked-motor frequency of :func:`rigtools.physics.axis.belt_modes`);
   it is what a position-controlled record determines, and it is ``f_Hz``.
   The free-free frequency, which the hammer test measures, needs rho as well,
   which such a record determines only roughly: it is reported, not asserted.
@@ -88,9 +88,9 @@ import numpy as np
 from scipy import signal
 from scipy.optimize import least_squares, lsq_linear, minimize_scalar
 
-from ...plotting import COLORS, PlotHandle
-from ...records import Record
-from ..engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind, Validated
+from rigtools.figures.style import COLORS, PlotHandle
+from rigtools.records import Record
+from rigtools.diagnosis.engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind, Validated
 
 __all__ = ["AxisDynamics", "belt_filter", "plot_held_out_force"]
 

@@ -13,7 +13,7 @@ and ``Ts_Nm`` become those of the positive direction):
 * ``stribeck`` (``Ts_Nm``, ``vs_rad_per_s``): the friction rises towards the static
   level Ts at low speed, ``+ sign(v) (Ts - Tc) exp(-(|v|/vs)^delta)``, Ts >= Tc.  The
   exponent is fitted with vs as a shape parameter in ``DELTA_RANGE`` (the book's law,
-  :mod:`rigtools.platform.friction`, fixes it at 2; measured curves fall off faster or
+  :mod:`rigtools.identification.friction`, fixes it at 2; measured curves fall off faster or
   more slowly, and a fixed shape would leave their tails as structure that other
   causes then try to explain); it is reported among the extended model's parameters
   as ``delta``;
@@ -68,15 +68,15 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize
 
-from ...records import Record
-from ..engine import (ALPHA, MIN_REDUCTION, CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind,
+from rigtools.records import Record
+from rigtools.diagnosis.engine import (ALPHA, MIN_REDUCTION, CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind,
                       metadata_number)
-from ..statistics import Improvement, improvement_test
-from .mount import WeightedValidated
+from rigtools.diagnosis.statistics import Improvement, improvement_test
+from rigtools.diagnosis.kinds.mount import WeightedValidated
 
 __all__ = ["AxisFriction", "MIN_ASYMMETRY_SIGMAS", "STRIBECK_DELTA", "RELATIVE_ERROR", "TORQUE_NOISE_NM"]
 
-#: The Stribeck exponent of the book's law (:data:`rigtools.platform.friction.DELTA`), where
+#: The Stribeck exponent of the book's law (:data:`rigtools.identification.friction.DELTA`), where
 #: the shape is not fitted.
 STRIBECK_DELTA = 2.0
 #: The range of the hump's exponent delta, a shape parameter fitted with vs (real Stribeck

@@ -6,21 +6,21 @@ lower base and ``top [m/s^2]`` on the upper base, whose reading the vibration
 loop feeds back (paper eq. 11-12).  It must say which axis and which controller
 it was taken with, in two metadata keys:
 
-* ``# axis: x`` (``x``, ``y`` or ``z``: :func:`rigtools.platform.parameters.axis`);
+* ``# axis: x`` (``x``, ``y`` or ``z``: :func:`rigtools.rigs.platform.axis`);
 * ``# design: paper`` (``paper`` or ``improved``:
-  :func:`rigtools.platform.vibration.paper_design`, ``improved_design``).
+  :func:`rigtools.design.vibration.paper_design`, ``improved_design``).
 
 There is no default: a record without them is refused, naming the key.
 
 Nominal model: the closed-loop design model of the axis, run as its digital
 controller runs it (:class:`IsolationLoop`).  The axis is
-:func:`~rigtools.platform.axis_model.base_excited_plant` (paper eq. 8-10 with
+:func:`~rigtools.physics.axis.base_excited_plant` (paper eq. 8-10 with
 the base as an inertial torque), the top accelerometer's reading its
 conditioning H_c of a_top; both are continuous and sampled exactly, the torque
 held over each sample, the base acceleration interpolated linearly (first-order
-hold).  The controller is the design's (:mod:`rigtools.platform.vibration`) at
+hold).  The controller is the design's (:mod:`rigtools.design.vibration`) at
 the record's rate: the regulator (12) with its notch by Tustin, pre-warped at
-the notch as :func:`~rigtools.platform.vibration.discrete_controller` makes
+the notch as :func:`~rigtools.design.vibration.discrete_controller` makes
 it; the position loop of ``position_gains`` on the encoder, its derivative a
 backward difference through the design's first-order filter; the viscous
 compensation on the encoder speed; the base feedforward on the base reading.
@@ -147,12 +147,12 @@ from scipy import signal
 from scipy.linalg import expm
 from scipy.optimize import least_squares
 
-from ...platform.parameters import axis as platform_axis
-from ...platform.axis_model import base_excited_plant
-from ...platform.vibration import (Conditioning, VibrationDesign, acceleration_controller, conditioning,
-                                   improved_design, paper_design, position_gains)
-from ...records import Record
-from ..engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind
+from rigtools.rigs.platform import axis as platform_axis
+from rigtools.physics.axis import base_excited_plant
+from rigtools.physics.conditioning import Conditioning, conditioning
+from rigtools.design.vibration import VibrationDesign, acceleration_controller, improved_design, paper_design, position_gains
+from rigtools.records import Record
+from rigtools.diagnosis.engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind
 
 __all__ = ["Isolation", "IsolationLoop", "SampledLoop", "LoopCauses", "DESIGNS", "FRICTION_MODES", "design_for",
            "base_acceleration", "loop_for"]
@@ -321,7 +321,7 @@ class IsolationLoop:
     linearly); the controller is the design's, digital at the record's rate:
 
     * the regulator and notch, ``acceleration_controller(d, with_conditioning=False)`` by
-      Tustin with the notch pre-warped (:func:`~rigtools.platform.vibration.discrete_controller`);
+      Tustin with the notch pre-warped (:func:`~rigtools.design.vibration.discrete_controller`);
     * the position PD of ``position_gains`` on the encoder, its derivative a backward
       difference through the design's first-order filter (pole matched), its integral (if
       any) a running sum;

@@ -50,12 +50,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...identification.nls import fit_curve
-from ...mount.fit import MIN_BAND_RATIO, MIN_FREQUENCIES, MIN_SPREAD_DB, level_groups, peak_start
-from ...mount.model import harmonic_balance, transmissibility
-from ...records import Record
-from ...shaker.accelerometer import SENSOR_RANGE_M_PER_S2
-from ..engine import (CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind, Validated,
+from rigtools.identification.nls import fit_curve
+from rigtools.identification.mount import MIN_BAND_RATIO, MIN_FREQUENCIES, MIN_SPREAD_DB, level_groups, peak_start
+from rigtools.physics.mount import harmonic_balance, transmissibility
+from rigtools.records import Record
+from rigtools.physics.accelerometer import SENSOR_RANGE_M_PER_S2
+from rigtools.diagnosis.engine import (CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind, Validated,
                       metadata_number)
 
 __all__ = ["Mount", "WeightedValidated", "level_groups", "measured_peaks"]

@@ -44,8 +44,8 @@ import numpy as np
 from scipy import signal
 from scipy.optimize import least_squares
 
-from ...records import Record
-from ..engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind, Validated
+from rigtools.records import Record
+from rigtools.diagnosis.engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind, Validated
 
 __all__ = ["Servo", "simulate_servo"]
 

@@ -41,9 +41,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
 
-from ...records import Record
-from ...spectra import estimate_tone
-from ..engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind
+from rigtools.records import Record
+from rigtools.spectra import estimate_tone
+from rigtools.diagnosis.engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TimeSeriesKind
 
 __all__ = ["ShakerFrame", "MAX_HARMONIC"]
 

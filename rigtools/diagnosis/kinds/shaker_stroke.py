@@ -27,10 +27,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import least_squares
 
-from ...records import Record
-from ...shaker.linkage import TABLE_6_1, fundamental_amplitude
-from ...shaker.accelerometer import sensor_gain
-from ..engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind
+from rigtools.records import Record
+from rigtools.physics.linkage import TABLE_6_1, fundamental_amplitude
+from rigtools.physics.accelerometer import sensor_gain
+from rigtools.diagnosis.engine import CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind
 
 __all__ = ["ShakerStroke"]
 

@@ -47,8 +47,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameters import (BALANCE_BORE_M, BALANCE_CYLINDERS, BALANCE_DEAD_LENGTH_M, GRAVITY,
-                         AxisParameters)
+from rigtools.rigs.platform import BALANCE_BORE_M, BALANCE_CYLINDERS, BALANCE_DEAD_LENGTH_M, GRAVITY
+from rigtools.physics.axis import AxisParameters
 
 __all__ = ["ATMOSPHERIC_PRESSURE_PA", "ADIABATIC_EXPONENT", "ISOTHERMAL_EXPONENT", "BORE_M",
            "CYLINDERS", "DEAD_LENGTH_M", "PneumaticBalance", "balance_pressure_Pa",

@@ -41,10 +41,10 @@ import control as ct
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..plotting import COLORS, LINESTYLES, PlotHandle
-from ..spectra import amplitude_spectrum
-from .axis_model import axis_state_space
-from .parameters import AxisParameters
+from rigtools.figures.style import COLORS, LINESTYLES, PlotHandle
+from rigtools.spectra import amplitude_spectrum
+from rigtools.physics.axis import axis_state_space
+from rigtools.physics.axis import AxisParameters
 
 __all__ = ["HammerError", "FRF", "Peak", "Damping", "ModalFit", "frf_h1", "acceleration_spectrum",
            "correct_sensor", "prevalent_frequency", "antiresonance", "half_power_damping", "modal_fit",

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..identification.nls import CurveFit, fit_curve
-from .model import transmissibility_db
+from rigtools.identification.nls import CurveFit, fit_curve
+from rigtools.physics.mount import transmissibility_db
 
 __all__ = ["transmissibility_data", "peak_start", "fit_linear_mount", "level_groups"]
 

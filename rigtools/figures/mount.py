@@ -1,4 +1,4 @@
-"""Figures of the mount chapter, in the house style of :mod:`rigtools.plotting`.
+"""Figures of the mount chapter, in the house style of :mod:`rigtools.figures.style`.
 
 Transmissibility is drawn in decibels against frequency on a logarithmic axis.
 Base levels are told apart by a sequential colour (light: low level, dark: high);
@@ -10,9 +10,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.ticker import FuncFormatter, NullFormatter
 
-from ..plotting import COLORS, PlotHandle
-from .fit import level_groups
-from .model import equivalent_damping_ratio, harmonic_balance, transmissibility_db
+from rigtools.figures.style import COLORS, PlotHandle
+from rigtools.identification.mount import level_groups
+from rigtools.physics.mount import equivalent_damping_ratio, harmonic_balance, transmissibility_db
 
 __all__ = [
     "level_colors",

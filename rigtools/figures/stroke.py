@@ -1,10 +1,10 @@
-"""Figures of the stroke chapters, in the house style of :mod:`rigtools.plotting`."""
+"""Figures of the stroke chapters, in the house style of :mod:`rigtools.figures.style`."""
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..plotting import COLORS, PlotHandle
+from rigtools.figures.style import COLORS, PlotHandle
 
 __all__ = ["plot_stroke_fit", "plot_stroke_residuals", "plot_acceleration_error"]
 

@@ -31,15 +31,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from cycler import cycler
 
-from .shaker.linkage import (
-    TABLE_6_1,
-    ShakerGeometry,
-    carriage_distance,
-    frame_displacement_approximate,
-    frame_position_exact,
-    frame_position_mounted,
-    rocker_angle,
-)
+from rigtools.physics.linkage import TABLE_6_1, ShakerGeometry, carriage_distance, frame_displacement_approximate, frame_position_exact, frame_position_mounted, rocker_angle
 
 __all__ = [
     "COLORS",

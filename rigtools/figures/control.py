@@ -1,4 +1,4 @@
-"""Figures of the servo-controller chapter, in the house style of :mod:`rigtools.plotting`.
+"""Figures of the servo-controller chapter, in the house style of :mod:`rigtools.figures.style`.
 
 Colours: the linear design model is ``COLORS["nominal"]``, the sampled loop with the
 actuator's limits (the stand-in for the rig) ``COLORS["measured"]``, the loop with the
@@ -12,12 +12,12 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..plotting import COLORS, PlotHandle
-from ..shaker.servo import DAQ_RATE_HZ, SERVO_NOMINAL, U_MAX_V, ServoModel
-from .discrete import DifferenceEquations, discretise_design
-from .sensitivity import complementary_sensitivity, loop_gain, loop_margins, sensitivity
-from .simulate import ServoLoopResponse, setpoint_steps, simulate_servo_loop
-from .state_feedback import ObserverStateFeedback, design_observer_state_feedback, pole_pair
+from rigtools.figures.style import COLORS, PlotHandle
+from rigtools.physics.servo import DAQ_RATE_HZ, SERVO_NOMINAL, U_MAX_V, ServoModel
+from rigtools.design.discrete import DifferenceEquations, discretise_design
+from rigtools.design.sensitivity import complementary_sensitivity, loop_gain, loop_margins, sensitivity
+from rigtools.design.servo_loop import ServoLoopResponse, setpoint_steps, simulate_servo_loop
+from rigtools.design.state_feedback import ObserverStateFeedback, design_observer_state_feedback, pole_pair
 
 __all__ = [
     "SETPOINT_STYLE",
@@ -208,7 +208,7 @@ def plot_servo_design(radius_rad_s: float = 15.0, angle_deg: float = 45.0, obser
     """The design at a glance: a set-point step (linear design and the sampled loop with the +-10 V
     limit) above its servo voltage, and |S|, |T| of the sampled loop; the figure of the chapter's widget.
 
-    The controller poles are :func:`~rigtools.control.state_feedback.pole_pair` (radius, angle),
+    The controller poles are :func:`~rigtools.design.state_feedback.pole_pair` (radius, angle),
     the observer poles the same pair ``observer_factor`` times farther out.
 
     Returns

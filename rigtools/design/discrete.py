@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from .state_feedback import ObserverStateFeedback, PolePlacementError, design_observer_state_feedback
+from rigtools.design.state_feedback import ObserverStateFeedback, PolePlacementError, design_observer_state_feedback
 
 __all__ = [
     "sample_plant",

@@ -6,7 +6,7 @@ position loop and what its filters make of them, the position loop's own
 transmissibility, the virtual mass of the acceleration loop, the belt mode's
 damping under the viscous compensation, the describing function of an
 over-compensated axis) and the figures drawn from them and from the virtual
-platform.  House style of :mod:`rigtools.plotting`: the design model is the
+platform.  House style of :mod:`rigtools.figures.style`: the design model is the
 nominal model (``COLORS["nominal"]``), a closed form or an approximation of it
 ``COLORS["approximate"]`` (dashed), the virtual platform's runs "measured"
 (black) or, several of them, the colour cycle.
@@ -25,11 +25,12 @@ import numpy as np
 from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 from matplotlib.ticker import FuncFormatter, NullFormatter
 
-from ..plotting import COLORS, LINESTYLES, PlotHandle
-from .figures import frequency_response
-from .friction import friction_torque
-from .parameters import AxisParameters, Friction
-from .vibration import VibrationDesign, acceleration_controller, closed_loop, paper_design, position_gains
+from rigtools.figures.style import COLORS, LINESTYLES, PlotHandle
+from rigtools.figures.platform import frequency_response
+from rigtools.physics.friction import friction_torque
+from rigtools.physics.axis import AxisParameters
+from rigtools.physics.friction import Friction
+from rigtools.design.vibration import VibrationDesign, acceleration_controller, closed_loop, paper_design, position_gains
 
 __all__ = [
     "placed_poles",
@@ -244,7 +245,7 @@ def setpoint_response(d: VibrationDesign, f_Hz, feedforward: str = "full", rigid
       acceleration loop's input as the accelerometer would see it, which adds C_a(s) s^2 X_ref
       to the torque: G_xr + G_xT ((m + C_a) s^2 + k_pn r).
 
-    G are the closed loop's responses (:func:`rigtools.platform.vibration.closed_loop`)."""
+    G are the closed loop's responses (:func:`rigtools.design.vibration.closed_loop`)."""
     d = _check_design(d, "setpoint_response")
     f = _frequencies(f_Hz, "setpoint_response")
     if feedforward not in ("none", "inertia", "full"):
@@ -312,12 +313,12 @@ def simulate(name: str = "x", duration_s: float = 8.0, x_ref: Callable | None = 
     """One run of the virtual platform's axis ``name`` under the paper's design (or ``design``).
 
     ``share`` times the identified friction compensation
-    (:func:`rigtools.platform.campaign.compensation_for`; 0: none at all; None: only the design's
+    (:func:`rigtools.virtual_rig.campaign.compensation_for`; 0: none at all; None: only the design's
     linear viscous compensation) read at the speed ``speed`` (a key of
     :data:`COMPENSATION_SPEEDS`); ``friction`` replaces the axis's friction law in the hardware."""
-    from ..virtual_rig.platform import PlatformHardware, VirtualPlatformAxis
-    from .campaign import compensation_for
-    from .parameters import axis
+    from rigtools.virtual_rig.platform import PlatformHardware, VirtualPlatformAxis
+    from rigtools.virtual_rig.campaign import compensation_for
+    from rigtools.rigs.platform import axis
 
     if speed not in COMPENSATION_SPEEDS:
         raise ValueError(f"simulate: speed must be one of {list(COMPENSATION_SPEEDS)}, got {speed!r}")
@@ -468,13 +469,13 @@ def plot_speed_filter(f_v_Hz=(5.0, 10.0, 20.0), axes=None, f_range=(0.3, 100.0))
 def plot_compensation_near_zero(friction: Friction, v_band_rad_per_s: float = 0.5,
                                 dead_band_rad_per_s: float = 0.25, v_max: float = 3.0, ax=None) -> PlotHandle:
     """The friction law near zero speed and two compensations of it: the ramp through zero of
-    :func:`rigtools.platform.friction.compensation_torque` (no dead band, band +-``v_band``) and the dead band
-    of :func:`rigtools.platform.campaign.compensation_for` (zero below ``dead_band``, full from
+    :func:`rigtools.identification.friction.compensation_torque` (no dead band, band +-``v_band``) and the dead band
+    of :func:`rigtools.virtual_rig.campaign.compensation_for` (zero below ``dead_band``, full from
     twice it).
 
     Returns a PlotHandle with ``lines`` = (law positive, law negative, ramp, dead band)."""
-    from .campaign import compensation_for
-    from .friction import compensation_torque
+    from rigtools.virtual_rig.campaign import compensation_for
+    from rigtools.design.compensation import compensation_torque
 
     if not (v_band_rad_per_s > 0 and dead_band_rad_per_s > 0 and v_max > 2 * dead_band_rad_per_s):
         raise ValueError("plot_compensation_near_zero: the bands must be positive and below v_max / 2")
@@ -506,7 +507,7 @@ def plot_compensation_near_zero(friction: Friction, v_band_rad_per_s: float = 0.
 
 
 def _axes_by_friction():
-    from .parameters import AXES
+    from rigtools.rigs.platform import AXES
     return {k: q.friction for k, q in AXES.items()}
 
 
@@ -804,7 +805,7 @@ def plot_circle(runs: Mapping[str, tuple], axes=None, t0: float = 3.0) -> PlotHa
 
     Returns a PlotHandle with ``axes`` = (path, error) and ``lines`` = (set-point, then each
     case's path), then each case's error line."""
-    from .campaign import tracking_error_m
+    from rigtools.virtual_rig.campaign import tracking_error_m
 
     if not runs:
         raise ValueError("plot_circle: no runs to draw")

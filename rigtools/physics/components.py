@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..identification.regression import LinearRegression, linear_regression
-from ..records import Record
-from .linkage import TABLE_6_1, ShakerGeometry
+from rigtools.identification.regression import LinearRegression, linear_regression
+from rigtools.records import Record
+from rigtools.physics.linkage import TABLE_6_1, ShakerGeometry
 
 __all__ = ["Potentiometer", "FrequencyInverter", "TABLE_6_2", "TABLE_6_3", "identify_potentiometer",
            "identify_inverter", "InverterCalibration"]

@@ -35,10 +35,12 @@ import control as ct
 import numpy as np
 from scipy.optimize import brentq
 
-from .axis_model import base_excited_plant, rigid_plant
-from .parameters import AxisParameters, SAMPLE_RATE_HZ, axis
+from rigtools.physics.axis import base_excited_plant, rigid_plant
+from rigtools.physics.conditioning import Conditioning, conditioning
+from rigtools.physics.axis import AxisParameters
+from rigtools.rigs.platform import SAMPLE_RATE_HZ, axis
 
-__all__ = ["Conditioning", "VibrationDesign", "regulator", "notch", "conditioning", "position_gains",
+__all__ = [ "VibrationDesign", "regulator", "notch", "position_gains",
            "position_controller", "acceleration_controller", "closed_loop", "transmissibility",
            "sensitivity", "loop_gain", "isolation_ratio", "paper_design", "PAPER_MU", "mu_for_isolation", "improved_design",
            "discrete_controller", "stability_margins"]
@@ -47,16 +49,6 @@ _s = ct.tf("s")
 TAU = 2 * math.pi
 
 
-@dataclass(frozen=True)
-class Conditioning:
-    """The accelerometer's signal conditioning: AC coupling and anti-alias low-pass."""
-
-    highpass_Hz: float = 0.2
-    lowpass_Hz: float = 60.0
-    lowpass_order: int = 2
-
-    def tf(self) -> ct.TransferFunction:
-        return conditioning(self)
 
 
 @dataclass(frozen=True)
@@ -105,17 +97,6 @@ def notch(f_Hz: float, depth: float = 0.05, width: float = 0.5) -> ct.TransferFu
     return (_s ** 2 + 2 * depth * w * _s + w ** 2) / (_s ** 2 + 2 * width * w * _s + w ** 2)
 
 
-def conditioning(c: Conditioning) -> ct.TransferFunction:
-    """H_c(s): first-order high-pass times a Butterworth low-pass."""
-    wh, wl = TAU * c.highpass_Hz, TAU * c.lowpass_Hz
-    H = ct.tf([1.0], [1.0])
-    if c.highpass_Hz:
-        H = H * (_s / wh) / (1 + _s / wh)
-    if c.lowpass_Hz:
-        import scipy.signal as sig
-        b, a = sig.butter(c.lowpass_order, wl, analog=True)
-        H = H * ct.tf(b, a)
-    return H
 
 
 def position_gains(d: VibrationDesign) -> tuple[float, float]:

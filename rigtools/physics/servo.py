@@ -28,8 +28,8 @@ import control as ct
 import numpy as np
 from scipy import signal, stats
 
-from ..identification.graybox import GrayBoxFit, GrayBoxModel, IdentificationError, fit_graybox
-from ..identification.regression import linear_regression
+from rigtools.identification.graybox import GrayBoxFit, GrayBoxModel, IdentificationError, fit_graybox
+from rigtools.identification.regression import linear_regression
 
 __all__ = ["ServoModel", "SERVO_NOMINAL", "DAQ_RATE_HZ", "U_MAX_V"]
 
@@ -367,7 +367,7 @@ __all__ += ["command_holds", "StaticVelocity", "static_velocities", "DeadZoneFit
             "identify_servo"]
 
 
-# --- figures of the servo chapter (house style of rigtools.plotting) -----------------------------
+# --- figures of the servo chapter (house style of rigtools.figures.style) -----------------------------
 
 def _axes(ax, figsize=(7.0, 4.0)):
     import matplotlib.pyplot as plt
@@ -380,12 +380,12 @@ def _axes(ax, figsize=(7.0, 4.0)):
 def plot_servo_record(time, u, x, axes=None, title: str | None = None):
     """A servo record: the command u [V] above the carriage position x [mm], against time.
 
-    Returns a :class:`~rigtools.plotting.PlotHandle` with ``axes`` = (command, position) and
+    Returns a :class:`~rigtools.figures.style.PlotHandle` with ``axes`` = (command, position) and
     ``lines`` = (u, x).
     """
     import matplotlib.pyplot as plt
 
-    from ..plotting import COLORS, PlotHandle
+    from rigtools.figures.style import COLORS, PlotHandle
 
     t, u, x = _time_series(time, u, x, "plot_servo_record")
     if axes is None:
@@ -410,7 +410,7 @@ def plot_static_velocity(u0_V: float = 0.6, k_mm_per_Vs: float = SERVO_NOMINAL.k
     ``moving`` marks the holds the regression used (filled markers); the others are open.
     Returns a PlotHandle with ``lines`` = (model, [moving holds, other holds]).
     """
-    from ..plotting import COLORS, PlotHandle
+    from rigtools.figures.style import COLORS, PlotHandle
 
     if not (np.isfinite(u0_V) and u0_V >= 0):
         raise ValueError(f"plot_static_velocity: u0_V must be non-negative, got {u0_V!r}")
@@ -442,7 +442,7 @@ def plot_servo_fit(time, x, models: dict, axes=None, start_s: float | None = Non
                    colors: dict | None = None, legend: str = "best"):
     """Measured position and model outputs (``{label: x_hat}``) above their errors x - x_hat.
 
-    A model's colour is ``colors[label]`` (a :data:`rigtools.plotting.COLORS` key or any
+    A model's colour is ``colors[label]`` (a :data:`rigtools.figures.style.COLORS` key or any
     colour), else the COLORS entry its label's first word names ("nominal ...",
     "extended ..."), else the cycle's. Returns a PlotHandle with ``axes`` = (position, error)
     and ``lines`` = (measured, models..., errors...). ``legend="above"`` puts the legend above
@@ -450,7 +450,7 @@ def plot_servo_fit(time, x, models: dict, axes=None, start_s: float | None = Non
     """
     import matplotlib.pyplot as plt
 
-    from ..plotting import COLORS, PlotHandle, _quantity_of
+    from rigtools.figures.style import COLORS, PlotHandle, _quantity_of
 
     t = _vector(time, "time", "plot_servo_fit")
     x = _vector(x, "x", "plot_servo_fit")
@@ -493,7 +493,7 @@ def plot_setpoint_runs(time, setpoint, runs: dict, axes=None, colors: dict | Non
     """
     import matplotlib.pyplot as plt
 
-    from ..plotting import COLORS, PlotHandle, _quantity_of
+    from rigtools.figures.style import COLORS, PlotHandle, _quantity_of
 
     t = _vector(time, "time", "plot_setpoint_runs")
     r = _vector(setpoint, "setpoint", "plot_setpoint_runs")

@@ -3,7 +3,7 @@
 Each DAQ sample k the loop
 
 1. reads the carriage position y[k] (the potentiometer, with noise if asked),
-2. computes u[k] = L_r r[k] - L x_hat[k] (:class:`~rigtools.control.discrete.DifferenceEquations`),
+2. computes u[k] = L_r r[k] - L x_hat[k] (:class:`~rigtools.design.discrete.DifferenceEquations`),
 3. adds the dead-zone compensation sign(u) u0_hat if asked (Section 6.5.3), clips to the
    card's +-10 V and holds the voltage for one period,
 4. updates the observer with the voltage the servo receives as far as the controller knows
@@ -12,7 +12,7 @@ Each DAQ sample k the loop
    dead zone is constant, so the zero-order-hold sampling of (5.37) moves it exactly.
 
 Without saturation, dead zone and noise this loop is linear and equals the closed loop
-of :meth:`~rigtools.control.state_feedback.ObserverStateFeedback.closed_loop` on the
+of :meth:`~rigtools.design.state_feedback.ObserverStateFeedback.closed_loop` on the
 sampled design, which the tests check.
 """
 from __future__ import annotations
@@ -23,10 +23,10 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ..records import Record, make_record
-from ..shaker.servo import DAQ_RATE_HZ, U_MAX_V, ServoModel, compensate_dead_zone, dead_zone
-from .discrete import DifferenceEquations, sample_plant
-from .sensitivity import feedback_compensator
+from rigtools.records import Record, make_record
+from rigtools.physics.servo import DAQ_RATE_HZ, U_MAX_V, ServoModel, compensate_dead_zone, dead_zone
+from rigtools.design.discrete import DifferenceEquations, sample_plant
+from rigtools.design.sensitivity import feedback_compensator
 
 __all__ = [
     "setpoint_steps", "SampledController",

@@ -1,6 +1,6 @@
 """Figures of the chapters "Vibration control" and "The experimental tests, simulated".
 
-House style of :mod:`rigtools.plotting`: the design model is the nominal model
+House style of :mod:`rigtools.figures.style`: the design model is the nominal model
 (``COLORS["nominal"]``), a variant of it (no conditioning, no notch, the improved
 design) the extended colour, the paper's published numbers the reference colour;
 the virtual platform's records are "measured" (black).  Frequencies in Hz on a
@@ -14,12 +14,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 from scipy import signal
 
-from ..plotting import COLORS, PlotHandle
-from .axis_model import open_loop_transmissibility
-from .campaign import PAPER_RESULTS, TestResult, tracking_error_m
-from .parameters import axis
-from .vibration import (VibrationDesign, _freqresp, closed_loop, loop_gain, paper_design, regulator,
-                        sensitivity, transmissibility)
+from rigtools.figures.style import COLORS, PlotHandle
+from rigtools.physics.axis import open_loop_transmissibility
+from rigtools.virtual_rig.campaign import PAPER_RESULTS, TestResult, tracking_error_m
+from rigtools.rigs.platform import axis
+from rigtools.design.vibration import VibrationDesign, _freqresp, closed_loop, loop_gain, paper_design, regulator, sensitivity, transmissibility
 
 __all__ = ["plot_regulator", "plot_sensitivity", "plot_transmissibility", "sensitivity_explorer",
            "notch_explorer", "plot_position_tracking", "plot_acceleration_spectra", "plot_dwell_isolation",

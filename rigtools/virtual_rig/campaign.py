@@ -35,10 +35,10 @@ from typing import Callable
 import numpy as np
 from scipy import signal
 
-from .friction import compensation_torque
-from .parameters import axis
-from .vibration import VibrationDesign, improved_design, paper_design
-from ..virtual_rig.platform import (PlatformHardware, PlatformRun, Sensors, VirtualPlatformAxis,
+from rigtools.design.compensation import compensation_torque
+from rigtools.rigs.platform import axis
+from rigtools.design.vibration import VibrationDesign, improved_design, paper_design
+from rigtools.virtual_rig.platform import (PlatformHardware, PlatformRun, Sensors, VirtualPlatformAxis,
                                     circle_reference, sine_base, sweep_base)
 
 __all__ = ["TestSpec", "TESTS", "TestResult", "run_test", "run_campaign", "tone_amplitude",

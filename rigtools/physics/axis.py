@@ -21,14 +21,86 @@ a_top = a_b + r theta''.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field, replace
 
 import control as ct
 import numpy as np
 
-from .parameters import AxisParameters
+from rigtools.physics.friction import Friction
 
 __all__ = ["matrices", "axis_state_space", "base_excited_plant", "rigid_plant", "belt_modes",
            "open_loop_transmissibility"]
+
+
+
+@dataclass(frozen=True)
+class AxisParameters:
+    """One axis: the two-inertia model of eq. (5) and its limits.
+
+    Rotations are of the ball screw (theta) and of the motor (theta_m); the
+    screw converts theta to the upper base's travel x = r theta relative to the
+    lower base, r = lead / 2 pi.
+    """
+
+    name: str
+    moving_mass_kg: float
+    lead_m: float = 0.020
+    J_screw_kgm2: float = 2.0e-5     # screw 16 mm x 0.45 m with its pulley
+    J_motor_kgm2: float = 1.5e-5     # 400 W rotor with its pulley
+    belt_frequency_Hz: float = 48.0  # prevalent hammer-test frequency
+    belt_damping: float = 0.02       # its modal damping ratio
+    c_Nms: float = 1.35e-3           # mean viscous coefficient at the screw (Fig. 5)
+    force_max_N: float = 500.0
+    stroke_m: float = 0.100          # +- from centre
+    friction: Friction = field(default_factory=Friction)
+    balance_stiffness_N_per_m: float = 0.0  # pneumatic gravity balance (z)
+
+    @property
+    def r_m_per_rad(self) -> float:
+        return self.lead_m / (2 * math.pi)
+
+    @property
+    def J_star_kgm2(self) -> float:
+        """Total inertia reflected on the screw axis, J_i* of (5)."""
+        return self.J_screw_kgm2 + self.moving_mass_kg * self.r_m_per_rad ** 2
+
+    @property
+    def J_motor_star_kgm2(self) -> float:
+        """Total inertia reflected on the motor axis, J_im* of (5) (1:1 belt)."""
+        return self.J_motor_kgm2
+
+    @property
+    def J_total_kgm2(self) -> float:
+        return self.J_star_kgm2 + self.J_motor_star_kgm2
+
+    @property
+    def effective_mass_kg(self) -> float:
+        return self.J_total_kgm2 / self.r_m_per_rad ** 2
+
+    @property
+    def k_belt_Nm_per_rad(self) -> float:
+        """Torsional belt stiffness k_t that puts the free-free mode at belt_frequency_Hz."""
+        w = 2 * math.pi * self.belt_frequency_Hz
+        return w ** 2 / (1 / self.J_star_kgm2 + 1 / self.J_motor_star_kgm2)
+
+    @property
+    def c_belt_Nms_per_rad(self) -> float:
+        """Belt damping giving the modal damping ratio belt_damping."""
+        w = 2 * math.pi * self.belt_frequency_Hz
+        j_red = 1 / (1 / self.J_star_kgm2 + 1 / self.J_motor_star_kgm2)
+        return 2 * self.belt_damping * w * j_red
+
+    @property
+    def torque_max_Nm(self) -> float:
+        return self.force_max_N * self.r_m_per_rad
+
+    @property
+    def acceleration_max_m_per_s2(self) -> float:
+        return self.force_max_N / self.effective_mass_kg
+
+    def with_(self, **changes) -> "AxisParameters":
+        return replace(self, **changes)
+
 
 
 def matrices(p: AxisParameters):

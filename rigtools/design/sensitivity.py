@@ -24,7 +24,7 @@ from scipy.linalg import solve_discrete_lyapunov
 from scipy.optimize import brentq, minimize_scalar
 from scipy.signal import BadCoefficients
 
-from .state_feedback import ObserverStateFeedback
+from rigtools.design.state_feedback import ObserverStateFeedback
 
 __all__ = [
     "HALF_POWER_DB",

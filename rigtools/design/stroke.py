@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq
 
-from ..identification.regression import LinearRegression, linear_regression
-from .accelerometer import sensor_gain
-from .linkage import TABLE_6_1, ShakerGeometry, fundamental_amplitude
+from rigtools.identification.regression import LinearRegression, linear_regression
+from rigtools.physics.accelerometer import sensor_gain
+from rigtools.physics.linkage import TABLE_6_1, ShakerGeometry, fundamental_amplitude
 
 __all__ = ["thesis_calibration", "setpoint_approximate", "setpoint_extended", "acceleration_error",
            "sensor_gain"]
@@ -115,7 +115,7 @@ def setpoint_errors(record, produce, x_mm=OPERATING_X_MM, omega_rad_s=OPERATING_
     rig's true peak acceleration as its accelerometer reads it.  Returns a dict with
     ``approximate`` and ``extended`` arrays (len(x), len(omega)) and the parameters used.
     """
-    from ..diagnosis import diagnose
+    from rigtools.diagnosis import diagnose
 
     cal = thesis_calibration(record["x"], record["omega"], record["a"])
     ax, bx = 1.0 - cal["one_minus_ax"], cal["bx_mm"]

@@ -44,7 +44,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-__all__ = ["Friction", "AxisParameters", "LIMITS", "AXES", "axis", "parameter_table",
+from rigtools.physics.axis import AxisParameters
+from rigtools.physics.friction import Friction
+
+__all__ = ["Friction", "LIMITS", "AXES", "axis", "parameter_table",
            "SAMPLE_RATE_HZ", "GRAVITY", "ENCODER_COUNTS_PER_REV", "BALANCE_BORE_M", "BALANCE_CYLINDERS", "BALANCE_DEAD_LENGTH_M"]
 
 GRAVITY = 9.81
@@ -52,7 +55,7 @@ SAMPLE_RATE_HZ = 1000.0
 #: The motor encoders: 10000 counts a revolution (2500 lines, x4), 2 um of travel a count.
 ENCODER_COUNTS_PER_REV = 10000
 
-#: The pneumatic gravity balance of z (Chapter 9, :mod:`rigtools.platform.pneumatic`): two
+#: The pneumatic gravity balance of z (Chapter 9, :mod:`rigtools.physics.pneumatic`): two
 #: cylinders of 32 mm bore with 10 mm of dead gas length each, on a tank sized for the
 #: balance stiffness of ``AXES["z"]``.
 BALANCE_BORE_M = 0.032
@@ -60,98 +63,6 @@ BALANCE_CYLINDERS = 2
 BALANCE_DEAD_LENGTH_M = 0.010
 
 
-@dataclass(frozen=True)
-class Friction:
-    """Direction-dependent Stribeck friction at the screw, in N m against rad/s.
-
-    T_f(v) = sign(v) [Tc + (Ts - Tc) exp(-(|v|/vs)^2)] + c v, with the positive
-    parameters for v > 0 and the negative ones for v < 0.
-    """
-
-    Tc_pos_Nm: float = 0.060
-    Ts_pos_Nm: float = 0.100
-    c_pos_Nms: float = 1.5e-3
-    Tc_neg_Nm: float = 0.045
-    Ts_neg_Nm: float = 0.075
-    c_neg_Nms: float = 1.2e-3
-    vs_rad_per_s: float = 4.0
-
-    @property
-    def symmetric(self) -> "Friction":
-        """The mean of both directions, in both."""
-        tc = 0.5 * (self.Tc_pos_Nm + self.Tc_neg_Nm)
-        ts = 0.5 * (self.Ts_pos_Nm + self.Ts_neg_Nm)
-        c = 0.5 * (self.c_pos_Nms + self.c_neg_Nms)
-        return Friction(tc, ts, c, tc, ts, c, self.vs_rad_per_s)
-
-
-@dataclass(frozen=True)
-class AxisParameters:
-    """One axis: the two-inertia model of eq. (5) and its limits.
-
-    Rotations are of the ball screw (theta) and of the motor (theta_m); the
-    screw converts theta to the upper base's travel x = r theta relative to the
-    lower base, r = lead / 2 pi.
-    """
-
-    name: str
-    moving_mass_kg: float
-    lead_m: float = 0.020
-    J_screw_kgm2: float = 2.0e-5     # screw 16 mm x 0.45 m with its pulley
-    J_motor_kgm2: float = 1.5e-5     # 400 W rotor with its pulley
-    belt_frequency_Hz: float = 48.0  # prevalent hammer-test frequency
-    belt_damping: float = 0.02       # its modal damping ratio
-    c_Nms: float = 1.35e-3           # mean viscous coefficient at the screw (Fig. 5)
-    force_max_N: float = 500.0
-    stroke_m: float = 0.100          # +- from centre
-    friction: Friction = field(default_factory=Friction)
-    balance_stiffness_N_per_m: float = 0.0  # pneumatic gravity balance (z)
-
-    @property
-    def r_m_per_rad(self) -> float:
-        return self.lead_m / (2 * math.pi)
-
-    @property
-    def J_star_kgm2(self) -> float:
-        """Total inertia reflected on the screw axis, J_i* of (5)."""
-        return self.J_screw_kgm2 + self.moving_mass_kg * self.r_m_per_rad ** 2
-
-    @property
-    def J_motor_star_kgm2(self) -> float:
-        """Total inertia reflected on the motor axis, J_im* of (5) (1:1 belt)."""
-        return self.J_motor_kgm2
-
-    @property
-    def J_total_kgm2(self) -> float:
-        return self.J_star_kgm2 + self.J_motor_star_kgm2
-
-    @property
-    def effective_mass_kg(self) -> float:
-        return self.J_total_kgm2 / self.r_m_per_rad ** 2
-
-    @property
-    def k_belt_Nm_per_rad(self) -> float:
-        """Torsional belt stiffness k_t that puts the free-free mode at belt_frequency_Hz."""
-        w = 2 * math.pi * self.belt_frequency_Hz
-        return w ** 2 / (1 / self.J_star_kgm2 + 1 / self.J_motor_star_kgm2)
-
-    @property
-    def c_belt_Nms_per_rad(self) -> float:
-        """Belt damping giving the modal damping ratio belt_damping."""
-        w = 2 * math.pi * self.belt_frequency_Hz
-        j_red = 1 / (1 / self.J_star_kgm2 + 1 / self.J_motor_star_kgm2)
-        return 2 * self.belt_damping * w * j_red
-
-    @property
-    def torque_max_Nm(self) -> float:
-        return self.force_max_N * self.r_m_per_rad
-
-    @property
-    def acceleration_max_m_per_s2(self) -> float:
-        return self.force_max_N / self.effective_mass_kg
-
-    def with_(self, **changes) -> "AxisParameters":
-        return replace(self, **changes)
 
 
 #: The paper's stated limits (Section VI), as printed and as the book reads them.

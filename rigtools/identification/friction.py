@@ -16,7 +16,7 @@ The laws (paper Section IV.A, Figs. 4-6; Armstrong-Helouvry 1991, Olsson et al. 
   LuGre): the curve leaves the static level with zero slope, so that ``vs`` is
   plainly the speed at which the hump has fallen to 1/e, and the compensation
   torque built on it has no kink at the edge of its band;
-* direction-dependent parameters (:class:`rigtools.platform.parameters.Friction`):
+* direction-dependent parameters (:class:`rigtools.rigs.platform.Friction`):
   Fig. 6 is not symmetric, which the paper puts down to misaligned guides and
   screw;
 * an optional torque offset ``T0`` (a current-sensor offset of the drive, or an
@@ -45,14 +45,16 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ..identification.nls import fit_curve
-from ..identification.regression import linear_regression
-from .parameters import AXES, Friction
+from rigtools.identification.nls import fit_curve
+from rigtools.identification.regression import linear_regression
+from rigtools.physics.friction import (DELTA, Friction, FrictionAlongStroke, _check_delta, _speeds,
+                                       coulomb_viscous_torque, friction_torque, stribeck_level, stribeck_torque,
+                                       symmetric_friction)
+from rigtools.rigs.platform import AXES
+from rigtools.design.compensation import DEAD_BAND_RAD_PER_S, V_BAND_RAD_PER_S, compensation_torque
 
 __all__ = [
     "DELTA",
-    "V_BAND_RAD_PER_S",
-    "DEAD_BAND_RAD_PER_S",
     "coulomb_viscous_torque",
     "stribeck_torque",
     "friction_torque",
@@ -66,7 +68,6 @@ __all__ = [
     "breakaway_torque",
     "StribeckFit",
     "fit_stribeck",
-    "compensation_torque",
     "plot_constant_velocity",
     "plot_breakaway",
     "plot_stribeck_curve",
@@ -74,106 +75,20 @@ __all__ = [
     "plot_stribeck_explorer",
 ]
 
-#: The Stribeck exponent of the book (Gaussian, as in Armstrong-Helouvry 1991 and LuGre).
-DELTA = 2.0
-#: The compensation's band near zero speed (:func:`compensation_torque`): nothing below the dead
-#: band, then a linear ramp over ``V_BAND_RAD_PER_S`` to the full torque.  0.25 rad/s is 0.8 mm/s of
-#: travel, a quarter of a 10000-count encoder's count per 1 ms sample: the filtered encoder speed
-#: the controller uses resolves it, and at 0.5 rad/s the Gaussian hump (vs = 4 rad/s) is at 98 %
-#: of the static level.
-DEAD_BAND_RAD_PER_S = 0.25
-V_BAND_RAD_PER_S = 0.25
 
 _FRICTION_FIELDS = tuple(f.name for f in fields(Friction))
 
 
 # --- the laws ------------------------------------------------------------------------------
 
-def _speeds(v, caller: str) -> np.ndarray:
-    w = np.asarray(v, dtype=float)
-    if not np.all(np.isfinite(w)):
-        raise ValueError(f"{caller}: the speeds must be finite")
-    return w
 
 
-def _check_delta(delta, caller):
-    if not (np.ndim(delta) == 0 and np.isfinite(delta) and delta > 0):
-        raise ValueError(f"{caller}: the Stribeck exponent delta must be a positive number, got {delta!r}")
 
 
-def coulomb_viscous_torque(v, Tc_Nm: float, c_Nms: float):
-    """Symmetric Coulomb + viscous friction ``Tc sign(v) + c v`` [N m] at screw speed ``v`` [rad/s]."""
-    w = _speeds(v, "coulomb_viscous_torque")
-    return Tc_Nm * np.sign(w) + c_Nms * w
 
-
-def stribeck_torque(v, Tc_Nm: float, Ts_Nm: float, vs_rad_per_s: float, c_Nms: float, delta: float = DELTA):
-    """Symmetric exponential Stribeck law ``sign(v) [Tc + (Ts - Tc) exp(-(|v|/vs)^delta)] + c v`` [N m]."""
-    w = _speeds(v, "stribeck_torque")
-    _check_delta(delta, "stribeck_torque")
-    if not vs_rad_per_s > 0:
-        raise ValueError(f"stribeck_torque: vs_rad_per_s must be positive, got {vs_rad_per_s!r}")
-    a = np.abs(w)
-    return np.sign(w) * (Tc_Nm + (Ts_Nm - Tc_Nm) * np.exp(-(a / vs_rad_per_s) ** delta)) + c_Nms * w
-
-
-def symmetric_friction(Tc_Nm: float, c_Nms: float, Ts_Nm: float | None = None,
-                       vs_rad_per_s: float = 4.0) -> Friction:
-    """A :class:`Friction` with the same parameters in both directions (Coulomb + viscous if
-    ``Ts_Nm`` is None)."""
-    ts = Tc_Nm if Ts_Nm is None else Ts_Nm
-    return Friction(Tc_Nm, ts, c_Nms, Tc_Nm, ts, c_Nms, vs_rad_per_s)
-
-
-def _directional(w, friction: Friction):
-    pos = w >= 0
-    tc = np.where(pos, friction.Tc_pos_Nm, friction.Tc_neg_Nm)
-    ts = np.where(pos, friction.Ts_pos_Nm, friction.Ts_neg_Nm)
-    c = np.where(pos, friction.c_pos_Nms, friction.c_neg_Nms)
-    return tc, ts, c
-
-
-def friction_torque(v, friction: Friction, *, delta: float = DELTA, offset_Nm: float = 0.0, x=None,
-                    along_stroke: "FrictionAlongStroke | None" = None):
-    """The direction-dependent Stribeck torque [N m] at screw speed ``v`` [rad/s].
-
-    ``sign(v) [Tc + (Ts - Tc) exp(-(|v|/vs)^delta)] + c v`` with the positive parameters of
-    ``friction`` for v > 0 and the negative ones for v < 0, times ``along_stroke.factor(x)`` if
-    both are given (``x`` in m), plus ``offset_Nm``.  Zero (plus the offset) at rest.
-    """
-    w = _speeds(v, "friction_torque")
-    _check_delta(delta, "friction_torque")
-    tc, ts, c = _directional(w, friction)
-    t = np.sign(w) * (tc + (ts - tc) * np.exp(-(np.abs(w) / friction.vs_rad_per_s) ** delta)) + c * w
-    if along_stroke is not None:
-        if x is None:
-            raise ValueError("friction_torque: along_stroke needs the position x [m]")
-        t = t * along_stroke.factor(x)
-    return t + offset_Nm
 
 
 # --- friction along the stroke ---------------------------------------------------------------
-
-@dataclass(frozen=True)
-class FrictionAlongStroke:
-    """A factor ``1 + a1 x + a2 x^2`` on the friction law, x the travel from the stroke's
-    centre [m]: how misalignment makes the friction change along the stroke.
-
-    ``a1_per_m`` and ``a2_per_m2`` come from :func:`fit_along_stroke`; their standard errors
-    are kept for the record (zero when the factor is set by hand).  The factor is meant for
-    the stroke, |x| <= 0.1 m.
-    """
-
-    a1_per_m: float = 0.0
-    a2_per_m2: float = 0.0
-    se_a1_per_m: float = 0.0
-    se_a2_per_m2: float = 0.0
-
-    def factor(self, x):
-        x = np.asarray(x, dtype=float)
-        if not np.all(np.isfinite(x)):
-            raise ValueError("FrictionAlongStroke.factor: the positions x must be finite")
-        return 1.0 + self.a1_per_m * x + self.a2_per_m2 * x * x
 
 
 def _along_model(theta, d):
@@ -506,63 +421,12 @@ def fit_stribeck(v, T, breakaway_Nm=None, delta: float = DELTA, weights: str = "
 
 # --- compensation (Section V.B) ----------------------------------------------------------------
 
-def compensation_torque(v, friction: Friction, x=None, *, v_band_rad_per_s: float = V_BAND_RAD_PER_S,
-                        dead_band_rad_per_s: float = DEAD_BAND_RAD_PER_S,
-                        along_stroke: FrictionAlongStroke | None = None, delta: float = DELTA,
-                        share: float = 1.0):
-    """The friction-compensating motor torque [N m] at screw speed ``v`` [rad/s] (paper Section V.B).
-
-    ``share g(|v|) T_f(v)``, with T_f the identified direction-dependent Stribeck friction
-    (:func:`friction_torque`) and the near-zero factor
-
-        g = 0 for |v| <= d,   g = (|v| - d) / v_band for d < |v| < d + v_band,   g = 1 beyond,
-
-    ``d = dead_band_rad_per_s``.  Near zero the choice is explicit (Chapter 10): a compensation
-    that jumps by Ts_pos + Ts_neg as a noisy, filtered encoder speed crosses zero chatters at
-    the controller's 1 kHz; a ramp through zero (``d = 0``) is continuous but, at standstill,
-    a negative damping of slope Ts / v_band (0.1 N m s/rad for 1 rad/s, some 70 times the
-    viscous coefficient), which the encoder's noise can drive into a limit cycle of the belt
-    mode; the default is therefore a dead band (no compensation below 0.25 rad/s, where the
-    axis may stick, at 0.8 mm/s) and a ramp to the full torque at 0.5 rad/s, the choice of
-    Chapter 13.  ``x`` [m] with ``along_stroke`` scales it by the friction's variation along the
-    stroke.
-
-    Vectorised; a scalar speed (and position) gives a float, cheaply enough for a 1 kHz loop.
-    """
-    if not v_band_rad_per_s > 0:
-        raise ValueError(f"compensation_torque: v_band_rad_per_s must be positive, got {v_band_rad_per_s!r}")
-    if not dead_band_rad_per_s >= 0:
-        raise ValueError(f"compensation_torque: dead_band_rad_per_s must not be negative, got "
-                         f"{dead_band_rad_per_s!r}")
-    if along_stroke is not None and x is None:
-        raise ValueError("compensation_torque: along_stroke needs the position x [m]")
-    if np.ndim(v) == 0 and (x is None or np.ndim(x) == 0):
-        w = float(v)
-        if not math.isfinite(w):
-            raise ValueError("compensation_torque: the speed must be finite")
-        a = abs(w)
-        if a <= dead_band_rad_per_s:
-            return 0.0
-        f = friction
-        tc, ts, c = ((f.Tc_pos_Nm, f.Ts_pos_Nm, f.c_pos_Nms) if w > 0 else (f.Tc_neg_Nm, f.Ts_neg_Nm, f.c_neg_Nms))
-        level = tc + (ts - tc) * math.exp(-((a / f.vs_rad_per_s) ** delta)) + c * a
-        t = math.copysign(level, w) * min((a - dead_band_rad_per_s) / v_band_rad_per_s, 1.0)
-        if along_stroke is not None:
-            xx = float(x)
-            t *= 1.0 + along_stroke.a1_per_m * xx + along_stroke.a2_per_m2 * xx * xx
-        return share * t
-    w = _speeds(v, "compensation_torque")
-    g = np.clip((np.abs(w) - dead_band_rad_per_s) / v_band_rad_per_s, 0.0, 1.0)
-    t = g * friction_torque(w, friction, delta=delta)
-    if along_stroke is not None:
-        t = t * along_stroke.factor(np.broadcast_to(np.asarray(x, float), np.shape(t)))
-    return share * t
 
 
 # --- figures of the chapter ------------------------------------------------------------------
 
 def _plotting():
-    from .. import plotting   # imported here: the laws above serve a 1 kHz loop without matplotlib
+    from rigtools.figures import style as plotting
     return plotting
 
 
@@ -760,7 +624,7 @@ def plot_stribeck_explorer(Tc_pos_Nm: float = _X.Tc_pos_Nm, Ts_pos_Nm: float = _
     """The figure of the chapter's widget: a Stribeck curve over +-150 rad/s (left) and near
     zero with its compensation torque (right), from the friction parameters as numbers.
 
-    The defaults are the x axis's (:data:`rigtools.platform.parameters.AXES`).
+    The defaults are the x axis's (:data:`rigtools.rigs.platform.AXES`).
     """
     import matplotlib.pyplot as plt
 

@@ -1,5 +1,5 @@
 """Figures of the chapter "The platform and its axis model", in the house style of
-:mod:`rigtools.plotting`.
+:mod:`rigtools.figures.style`.
 
 The two-inertia model of eq. (5)-(10) is drawn as the nominal model
 (``COLORS["nominal"]``, solid), the rigid axis as its approximation
@@ -14,10 +14,11 @@ import numpy as np
 import scipy.linalg
 from matplotlib.ticker import FuncFormatter, NullFormatter
 
-from ..plotting import COLORS, LINESTYLES, PlotHandle
-from .axis_model import base_excited_plant, belt_modes, matrices, rigid_plant
-from .parameters import AxisParameters, axis
-from .pneumatic import ISOTHERMAL_EXPONENT, PneumaticBalance
+from rigtools.figures.style import COLORS, LINESTYLES, PlotHandle
+from rigtools.physics.axis import base_excited_plant, belt_modes, matrices, rigid_plant
+from rigtools.physics.axis import AxisParameters
+from rigtools.rigs.platform import axis
+from rigtools.physics.pneumatic import ISOTHERMAL_EXPONENT, PneumaticBalance
 
 __all__ = [
     "frequency_response",
@@ -298,7 +299,7 @@ def axis_bode_explorer(name: str = "x"):
     torsional stiffness (a heavier payload on the same belt lowers the belt mode)."""
     import ipywidgets as widgets
 
-    from ..widgets import explore
+    from rigtools.widgets import explore
 
     p = axis(name)
     k0 = p.k_belt_Nm_per_rad

@@ -1,0 +1,1 @@
+"""Figures: the house style (:mod:`.style`) and every plot function of the book, by subject."""

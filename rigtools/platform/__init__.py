@@ -1,1 +1,0 @@
-"""The platform of the paper: its parameters, axis model, vibration and position control."""
