@@ -138,6 +138,9 @@ class ExperimentKind(ABC):
     exclusive: tuple[frozenset, ...] = ()
     # held-out errors are correlated in time (time series): the tests count effective samples
     correlated: bool = False
+    # the judged output and the first column of a table, with their units, for figures
+    output: str = "output [-]"
+    abscissa: str = "first column [-]"
 
     @abstractmethod
     def prepare(self, record: Record):
@@ -287,6 +290,28 @@ class Diagnosis:
     nominal_validation: Validated | None = None
     extended_validation: Validated | None = None
     data: dict | None = None  # the arrays the models saw (for figures)
+    output_label: str = "output [-]"
+    abscissa_label: str = "first column [-]"
+
+    def plot(self, axes=None, **kwargs):
+        """Draw the held-out output, the nominal and extended models and their residuals.
+
+        Calls :func:`rigtools.figures.diagnosis.plot_diagnosis`.
+
+        Parameters
+        ----------
+        axes : sequence of two Axes, optional
+            Where to draw; default a new figure.
+        **kwargs
+            Passed on (``show_nominal``).
+
+        Returns
+        -------
+        PlotHandle
+        """
+        # matplotlib is an optional, heavy dependency of the diagnosis: imported when drawn
+        from rigtools.figures.diagnosis import plot_diagnosis
+        return plot_diagnosis(self, axes, **kwargs)
 
     @property
     def record_x(self):
@@ -461,4 +486,5 @@ def run_diagnosis(kind: ExperimentKind, record: Record, alpha: float | None = No
         extended_parameters=dict(current_model.parameters), extended_fit_percent=current_val.fit_percent,
         unexplained=bool(remaining), structure=structure, notes=notes,
         nominal_model=nominal, extended_model=current_model,
-        nominal_validation=cache[()][1], extended_validation=current_val, data=data)
+        nominal_validation=cache[()][1], extended_validation=current_val, data=data,
+        output_label=kind.output, abscissa_label=kind.abscissa)
