@@ -69,7 +69,26 @@ class NotIdentifiable(ValueError):
 
 
 def metadata_number(record: Record, key: str, default: float) -> float:
-    """A positive number from the record's metadata ``key`` (``default`` if absent); refuses others."""
+    """A positive number from the record's metadata ``key`` (``default`` if absent); refuses others.
+
+    Parameters
+    ----------
+    record : Record
+        The record.
+    key : str
+        The metadata key.
+    default : float
+        The value when the key is absent.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    NotIdentifiable
+        If the value is not a positive finite number.
+    """
     text = record.metadata.get(key)
     if text is None:
         return default
@@ -101,7 +120,19 @@ class CauseInfo:
 
 @dataclass
 class FittedModel:
-    """A model of a kind with a set of causes, fitted: all parameters by name and a predictor."""
+    """A model of a kind with a set of causes, fitted: all parameters by name and a predictor.
+
+    Attributes
+    ----------
+    causes : tuple of str
+        The causes the nominal model is extended by.
+    parameters : dict
+        Every fitted parameter by name (nominal, causes', nuisance).
+    predict : callable
+        ``predict(ctx) -> ndarray``: the model's output on prepared arrays.
+    theta : ndarray or None
+        The kind's internal parameter vector, a start for refits.
+    """
 
     causes: tuple[str, ...]
     parameters: dict[str, float]
@@ -114,7 +145,17 @@ class FittedModel:
 
 @dataclass(frozen=True)
 class Validated:
-    """Held-out measured and predicted outputs of one model."""
+    """Held-out measured and predicted outputs of one model.
+
+    Attributes
+    ----------
+    y, y_hat : ndarray
+        Measured and predicted output on the held-out data.
+    error : ndarray
+        ``y - y_hat``.
+    fit_percent : float
+        The fit (4.19) of ``y_hat`` to ``y``.
+    """
 
     y: np.ndarray
     y_hat: np.ndarray
@@ -129,7 +170,28 @@ class Validated:
 
 
 class ExperimentKind(ABC):
-    """An experiment kind of the catalogue: nominal model, causes and validation."""
+    """An experiment kind of the catalogue: nominal model, causes and validation.
+
+    A kind is its table of causes (:class:`~rigtools.diagnosis.catalogue.Cause`) and a
+    prediction built on the physics layer; the engine (:func:`run_diagnosis`) prepares the
+    record once into a :class:`~rigtools.diagnosis.catalogue.Context` and hands it to every
+    call, so a kind keeps no per-record state.
+
+    Attributes
+    ----------
+    name : str
+        The experiment kind (the record's ``experiment``).
+    nominal_parameters : tuple of str
+        The nominal model's parameters (names carry units).
+    causes : dict
+        The catalogue: cause id to :class:`~rigtools.diagnosis.catalogue.Cause`.
+    exclusive : tuple of frozenset
+        Causes that cannot be combined in one model.
+    correlated : bool
+        Held-out errors are correlated in time (the tests count effective samples).
+    output, abscissa : str
+        Labels with units of the judged output and of a table's first column.
+    """
 
     name: str = ""
     nominal_parameters: tuple[str, ...] = ()
@@ -186,7 +248,13 @@ class ExperimentKind(ABC):
 
 
 class TableKind(ExperimentKind):
-    """A kind whose rows are independent set points: k-fold cross-validation."""
+    """A kind whose rows are independent set points: k-fold cross-validation.
+
+    Attributes
+    ----------
+    folds : int
+        The number of folds (at most half the rows).
+    """
 
     folds: int = 5
 
@@ -211,6 +279,11 @@ class TableKind(ExperimentKind):
 
 class TimeSeriesKind(ExperimentKind):
     """A kind whose record is one time series.
+
+    Attributes
+    ----------
+    holdout_fraction : float
+        The share of the record, at its end, that models are judged on.
 
     A model is fitted on the first part of the record (``part`` = the indices of
     :meth:`split`'s first part) and judged by simulation from the input over the
@@ -254,6 +327,24 @@ def _round(v: float, digits: int = 4) -> float:
 
 @dataclass
 class Finding:
+    """One named cause of a diagnosis.
+
+    Attributes
+    ----------
+    cause : str
+        The cause's id.
+    parameters : dict
+        Its contract parameters as fitted in the extended model.
+    fit_percent : float
+        Held-out fit of the nominal model with the causes up to this one.
+    gain_points : float
+        The held-out gain this cause adds (see :func:`run_diagnosis`).
+    evidence : str
+        One sentence built from the fitted numbers.
+    p_value, reduction : float
+        The improvement test's p-value and relative fall of the held-out rms error.
+    """
+
     cause: str
     parameters: dict[str, float]
     fit_percent: float
@@ -272,7 +363,33 @@ class Finding:
 
 @dataclass
 class Diagnosis:
-    """The result: nominal fit, findings ordered by gain, the extended model, what remains."""
+    """The result: nominal fit, findings ordered by gain, the extended model, what remains.
+
+    Attributes
+    ----------
+    record, experiment : str
+        The record's path and kind.
+    nominal_parameters : dict
+        The nominal model's parameters.
+    nominal_fit_percent, extended_fit_percent : float
+        Held-out fits (4.19) of the nominal and the extended model.
+    findings : list of Finding
+        The causes named.
+    extended_causes : list of str
+        The extended model's causes.
+    extended_parameters : dict
+        All its parameters.
+    unexplained : bool
+        The final residual still shows structure no cause explains (``structure`` says what).
+    notes : list of str
+        Causes not tried and why, causes dropped.
+    nominal_model, extended_model : FittedModel
+        The fitted models.
+    nominal_validation, extended_validation : Validated
+        Their held-out predictions.
+    data : Context
+        The arrays the models saw.
+    """
 
     record: str
     experiment: str

@@ -29,9 +29,16 @@ __all__ = [
 class Whiteness:
     """Autocorrelation test of a residual (Ljung 1999, Sec. 16.6).
 
-    ``autocorrelation[k]`` for lags 1..max_lag; ``bound`` the 95 % band
-    +-1.96/sqrt(N) for white noise; ``q`` the Ljung-Box statistic and its
-    ``p_value`` (chi-square with ``max_lag`` degrees of freedom).
+    Attributes
+    ----------
+    autocorrelation : ndarray
+        The normalised autocorrelation at lags 1..max_lag.
+    bound : float
+        The confidence band for white noise, z/sqrt(N) (1.96/sqrt(N) at 95 %).
+    q : float
+        The Ljung-Box statistic.
+    p_value : float
+        Its p-value (chi-square with ``max_lag`` degrees of freedom).
     """
 
     autocorrelation: np.ndarray
@@ -45,7 +52,21 @@ class Whiteness:
 
 
 def whiteness(residual, max_lag: int = 20, confidence: float = 0.95) -> Whiteness:
-    """Normalised autocorrelation of ``residual`` with its confidence bound."""
+    """Normalised autocorrelation of ``residual`` with its confidence bound.
+
+    Parameters
+    ----------
+    residual : array_like
+        The residual (at least ``2 max_lag + 2`` samples, not identically zero).
+    max_lag : int
+        The largest lag.
+    confidence : float
+        The confidence level of the bound.
+
+    Returns
+    -------
+    Whiteness
+    """
     e = np.asarray(residual, dtype=float).ravel()
     n = e.size
     if n < 2 * max_lag + 2:
@@ -66,6 +87,20 @@ def kfold_indices(n: int, k: int = 5, seed: int = 0):
 
     The permutation depends only on ``n`` and ``seed``, so every model of a
     diagnosis is judged on the same folds.
+
+    Parameters
+    ----------
+    n : int
+        Rows (at least ``2 k``).
+    k : int
+        Folds.
+    seed : int
+        Seed of the permutation.
+
+    Returns
+    -------
+    list of (ndarray, ndarray)
+        ``(train, test)`` index arrays, the tests covering every row once.
     """
     if n < 2 * k:
         raise ValueError(f"k-fold validation with k={k} needs at least {2 * k} rows, got {n}")
@@ -81,7 +116,21 @@ def kfold_indices(n: int, k: int = 5, seed: int = 0):
 
 @dataclass(frozen=True)
 class Improvement:
-    """Comparison of two models' held-out errors (see :func:`improvement_test`)."""
+    """Comparison of two models' held-out errors (see :func:`improvement_test`).
+
+    Attributes
+    ----------
+    rms_current, rms_new : float
+        Held-out rms errors of the current and the new model.
+    reduction : float
+        Relative reduction of the held-out rms error, 0..1.
+    f : float
+        F statistic of the held-out sums of squares.
+    p_value : float
+        One-sided: the new model predicts better.
+    n_effective : float
+        Independent samples the test counted.
+    """
 
     rms_current: float
     rms_new: float
@@ -99,6 +148,18 @@ def effective_samples(residual, max_lag: int = 50) -> float:
 
     The sum runs over lags until the autocorrelation first falls below zero
     (Geyer's initial positive sequence, simplified).
+
+    Parameters
+    ----------
+    residual : array_like
+        The residual.
+    max_lag : int
+        The largest lag summed.
+
+    Returns
+    -------
+    float
+        At least 2, at most ``n``.
     """
     e = np.asarray(residual, float).ravel()
     n = e.size
@@ -123,6 +184,19 @@ def improvement_test(err_current, err_new, extra_parameters: int = 1, correlated
     F statistic ``((S_c - S_n) / p) / (S_n / (n - p - 1))`` is then referred
     to F(p, n - p - 1).  For time series (``correlated=True``) ``n`` is the
     effective number of independent samples of the new residual.
+
+    Parameters
+    ----------
+    err_current, err_new : array_like
+        Held-out errors of the current and the new model, equal lengths.
+    extra_parameters : int
+        Parameters the new model adds.
+    correlated : bool
+        Count effective samples (time series).
+
+    Returns
+    -------
+    Improvement
     """
     ec = np.asarray(err_current, float).ravel()
     en = np.asarray(err_new, float).ravel()
@@ -149,7 +223,19 @@ def improvement_test(err_current, err_new, extra_parameters: int = 1, correlated
 
 @dataclass(frozen=True)
 class Structure:
-    """Dependence of a residual on one regressor: a polynomial F-test."""
+    """Dependence of a residual on one regressor: a polynomial F-test.
+
+    Attributes
+    ----------
+    regressor : str
+        The regressor's name.
+    r_squared : float
+        The share of the residual's variance the polynomial explains.
+    f, p_value : float
+        The F statistic against a constant and its p-value.
+    degree : int
+        The polynomial's degree (at most the distinct values less one).
+    """
 
     regressor: str
     r_squared: float
@@ -164,6 +250,21 @@ def structure_test(residual, regressor, name: str, degree: int = 3, n_effective:
     The F statistic compares the polynomial with a constant.  For a correlated
     residual (a time series) pass ``n_effective`` (:func:`effective_samples`):
     the degrees of freedom, and so the p-value, count independent samples only.
+
+    Parameters
+    ----------
+    residual, regressor : array_like
+        Equal lengths.
+    name : str
+        The regressor's name, kept in the result.
+    degree : int
+        The polynomial's degree.
+    n_effective : float, optional
+        Independent samples of a correlated residual.
+
+    Returns
+    -------
+    Structure
     """
     e = np.asarray(residual, float).ravel()
     z = np.asarray(regressor, float).ravel()
