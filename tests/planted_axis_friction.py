@@ -8,10 +8,10 @@ Coulomb + viscous line, read as an exact steady torque):
   quantised motor encoder, cogging and ripple, a noisy 12-bit torque reading,
   run-to-run scatter of the friction, misalignment that makes the friction grow
   along the stroke) and averages each run over a window;
-* ``smooth``: a smooth steady law, ``tanh(v / eps) [Tc + (Ts - Tc) / (1 + (|v|/vs)^k)]
-  + c v`` with a rational (not Gaussian) Stribeck decay of random order k, on a
-  uniformly drawn speed grid with unequal counts per direction, multiplicative
-  and additive noise.
+* ``smooth`` (tests/independent_axis_friction.py, numpy alone): a smooth steady law,
+  ``tanh(v / eps) [Tc + (Ts - Tc) / (1 + (|v|/vs)^k)] + c v`` with a rational (not
+  Gaussian) Stribeck decay of random order k, on a uniformly drawn speed grid with
+  unequal counts per direction, multiplicative and additive noise.
 
 The planted asymmetry is either the misalignment mechanism of Chapter 10 (the whole
 law of one direction scaled by one ratio) or the slopes alone.  Friction levels,
@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from independent_axis_friction import DirectionalLaw, smooth_record
 from rigtools.physics.friction import Friction
 from rigtools.rigs.platform import axis
-from rigtools.records import make_record
 from rigtools.virtual_rig.platform_friction import FrictionTestRig, Misalignment
 
 #: The planted causes: one cause, the paper's pair, or nothing.
@@ -110,30 +110,11 @@ def _rig_record(case: Case, rng):
     return rig.constant_velocity_test(speeds, repeats=2, title="planted case, rig route")
 
 
-def _smooth_law(v, f: Friction, order, eps):
-    pos = v > 0
-    tc = np.where(pos, f.Tc_pos_Nm, f.Tc_neg_Nm)
-    ts = np.where(pos, f.Ts_pos_Nm, f.Ts_neg_Nm)
-    c = np.where(pos, f.c_pos_Nms, f.c_neg_Nms)
-    return np.tanh(v / eps) * (tc + (ts - tc) / (1.0 + (np.abs(v) / f.vs_rad_per_s) ** order)) + c * v
-
-
 def _smooth_record(case: Case, rng):
-    n_pos, n_neg = int(rng.integers(15, 26)), int(rng.integers(15, 26))
-    lo, hi = float(rng.uniform(0.4, 1.2)), float(rng.uniform(60.0, 150.0))
-    # half the speeds uniform on a log scale (the Stribeck region), half uniform (the line)
-    def grid(k):
-        a = np.exp(rng.uniform(np.log(lo), np.log(hi), k // 2))
-        b = rng.uniform(lo, hi, k - k // 2)
-        return np.sort(np.concatenate([a, b]))
-    v = np.concatenate([-grid(n_neg)[::-1], grid(n_pos)])
-    order = float(rng.uniform(1.5, 3.0))
-    eps = float(rng.uniform(0.01, 0.05))
-    t = _smooth_law(v, case.friction, order, eps) + case.T0_Nm
-    t = t * (1.0 + case.noise * rng.standard_normal(v.size)) + float(rng.uniform(2e-4, 1e-3)) * rng.standard_normal(v.size)
-    v_read = v * (1.0 + 1e-3 * rng.standard_normal(v.size))
-    return make_record("axis-friction", {"v [rad/s]": np.round(v_read, 4), "T [N m]": np.round(t, 5)},
-                       title="planted case, smooth route")
+    f = case.friction
+    law = DirectionalLaw(f.Tc_pos_Nm, f.Ts_pos_Nm, f.c_pos_Nms, f.Tc_neg_Nm, f.Ts_neg_Nm, f.c_neg_Nms,
+                         f.vs_rad_per_s)
+    return smooth_record(law, case.T0_Nm, case.noise, rng)
 
 
 def make_case_record(case: Case):

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from rigtools.physics.friction import DELTA, Friction, FrictionAlongStroke, _speeds, friction_torque, stribeck_level
+from rigtools.physics.friction import DELTA, Friction, FrictionAlongStroke, friction_torque, stribeck_level
 
 __all__ = ["DEAD_BAND_RAD_PER_S", "V_BAND_RAD_PER_S", "compensation_torque"]
 
@@ -16,8 +16,7 @@ __all__ = ["DEAD_BAND_RAD_PER_S", "V_BAND_RAD_PER_S", "compensation_torque"]
 #: the controller uses resolves it, and at 0.5 rad/s the Gaussian hump (vs = 4 rad/s) is at 98 %
 #: of the static level.
 DEAD_BAND_RAD_PER_S = 0.25
-
-
+#: The ramp's width above the dead band [rad/s].
 V_BAND_RAD_PER_S = 0.25
 
 
@@ -42,7 +41,32 @@ def compensation_torque(v, friction: Friction, x=None, *, v_band_rad_per_s: floa
     Chapter 13.  ``x`` [m] with ``along_stroke`` scales it by the friction's variation along the
     stroke.
 
-    Vectorised; a scalar speed (and position) gives a float, cheaply enough for a 1 kHz loop.
+    Vectorised; a scalar speed (and position) gives a float, cheaply enough for a 1 kHz loop
+    (the level is :func:`rigtools.physics.friction.stribeck_level` on floats).
+
+    Parameters
+    ----------
+    v : float or array_like
+        Screw speed [rad/s] (the filtered encoder speed in a controller).
+    friction : Friction
+        The identified friction law.
+    x : float or array_like, optional
+        Position along the stroke [m], needed with ``along_stroke``.
+    v_band_rad_per_s : float
+        Width of the ramp above the dead band (positive).
+    dead_band_rad_per_s : float
+        Speeds up to this get no compensation (non-negative).
+    along_stroke : FrictionAlongStroke, optional
+        The friction's factor along the stroke.
+    delta : float
+        Stribeck exponent.
+    share : float
+        The share of the law compensated.
+
+    Returns
+    -------
+    float or ndarray
+        The compensation torque [N m]: a float for a scalar speed (and position).
     """
     if not v_band_rad_per_s > 0:
         raise ValueError(f"compensation_torque: v_band_rad_per_s must be positive, got {v_band_rad_per_s!r}")
@@ -60,13 +84,15 @@ def compensation_torque(v, friction: Friction, x=None, *, v_band_rad_per_s: floa
             return 0.0
         f = friction
         tc, ts, c = ((f.Tc_pos_Nm, f.Ts_pos_Nm, f.c_pos_Nms) if w > 0 else (f.Tc_neg_Nm, f.Ts_neg_Nm, f.c_neg_Nms))
-        level = tc + (ts - tc) * math.exp(-((a / f.vs_rad_per_s) ** delta)) + c * a
+        level = stribeck_level(a, tc, ts, f.vs_rad_per_s, delta, exp=math.exp) + c * a
         t = math.copysign(level, w) * min((a - dead_band_rad_per_s) / v_band_rad_per_s, 1.0)
         if along_stroke is not None:
             xx = float(x)
             t *= 1.0 + along_stroke.a1_per_m * xx + along_stroke.a2_per_m2 * xx * xx
         return share * t
-    w = _speeds(v, "compensation_torque")
+    w = np.asarray(v, dtype=float)
+    if not np.all(np.isfinite(w)):
+        raise ValueError("compensation_torque: the speeds must be finite")
     g = np.clip((np.abs(w) - dead_band_rad_per_s) / v_band_rad_per_s, 0.0, 1.0)
     t = g * friction_torque(w, friction, delta=delta)
     if along_stroke is not None:

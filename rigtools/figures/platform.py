@@ -1,5 +1,6 @@
 """Figures of the chapter "The platform and its axis model", in the house style of
-:mod:`rigtools.figures.style`.
+:mod:`rigtools.figures.style`, and the held-out force of an ``axis-dynamics`` diagnosis
+(Chapter "Natural frequencies").
 
 The two-inertia model of eq. (5)-(10) is drawn as the nominal model
 (``COLORS["nominal"]``, solid), the rigid axis as its approximation
@@ -14,11 +15,11 @@ import numpy as np
 import scipy.linalg
 from matplotlib.ticker import FuncFormatter, NullFormatter
 
+from rigtools.diagnosis.kinds.axis_dynamics import AxisDynamics
 from rigtools.figures.style import COLORS, LINESTYLES, PlotHandle
-from rigtools.physics.axis import base_excited_plant, belt_modes, matrices, rigid_plant
-from rigtools.physics.axis import AxisParameters
-from rigtools.rigs.platform import axis
+from rigtools.physics.axis import AxisParameters, base_excited_plant, belt_modes, matrices, rigid_plant
 from rigtools.physics.pneumatic import ISOTHERMAL_EXPONENT, PneumaticBalance
+from rigtools.rigs.platform import axis
 
 __all__ = [
     "frequency_response",
@@ -29,7 +30,7 @@ __all__ = [
     "plot_mode_shapes",
     "plot_pneumatic_balance",
     "with_belt_stiffness",
-    "axis_bode_explorer",
+    "plot_held_out_force",
 ]
 
 #: How the two-inertia motor-encoder response is drawn beside the upper base's.
@@ -42,7 +43,22 @@ def _parameters(p) -> AxisParameters:
 
 
 def frequency_response(system, output: str, input: str, f_Hz) -> np.ndarray:
-    """Complex response of ``system`` from ``input`` to ``output`` (signal names) at ``f_Hz``."""
+    """Complex response of ``system`` from ``input`` to ``output`` (signal names) at ``f_Hz``.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        A system with named signals.
+    output, input : str
+        The signal names.
+    f_Hz : array_like
+        Frequencies.
+
+    Returns
+    -------
+    ndarray
+        The complex response.
+    """
     i = system.input_labels.index(input)
     o = system.output_labels.index(output)
     f = np.asarray(f_Hz, dtype=float)
@@ -57,6 +73,16 @@ def transmissibility_limits(p: AxisParameters) -> dict[str, float]:
     inertia, above the viscous corner c / J_tot and below the belt mode; ``high``:
     J_screw / J*, above the belt mode, where the motor no longer follows the screw;
     ``corner_Hz``: the viscous corner c / (2 pi J_tot).
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+
+    Returns
+    -------
+    dict
+        ``low``, ``rigid``, ``high`` and ``corner_Hz``.
     """
     j_rot = p.J_screw_kgm2 + p.J_motor_star_kgm2
     return {"low": 1.0, "rigid": j_rot / p.J_total_kgm2, "high": p.J_screw_kgm2 / p.J_star_kgm2,
@@ -64,8 +90,20 @@ def transmissibility_limits(p: AxisParameters) -> dict[str, float]:
 
 
 def mode_shapes(p: AxisParameters) -> tuple[np.ndarray, np.ndarray]:
-    """Undamped modes of eq. (8): frequencies [Hz] and shapes (columns [theta, theta_m],
-    the larger entry of each +1), from the eigenproblem K phi = w^2 M phi."""
+    """Undamped modes of eq. (8), from the eigenproblem K phi = w^2 M phi.
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+
+    Returns
+    -------
+    f_Hz : ndarray
+        The frequencies, rigid-body mode first.
+    phi : ndarray
+        The shapes as columns [theta, theta_m], the larger entry of each +1.
+    """
     M, _, K = matrices(p)
     w2, phi = scipy.linalg.eigh(K, M)
     w2 = np.clip(w2, 0.0, None)  # the rigid-body mode's eigenvalue is zero up to rounding
@@ -93,6 +131,17 @@ def plot_axis_bode(p="x", axes=None, f_range=(0.5, 300.0), title: str | None = "
     base's absolute acceleration (left) and to the travel (right), the two-inertia model of
     eq. (10) against the rigid axis. The travel is read at the upper base (x = r theta) and at
     the motor encoder (x_m = r theta_m).
+
+    Parameters
+    ----------
+    p : str or AxisParameters
+        The axis (a name of :data:`rigtools.rigs.platform.AXES`).
+    axes : sequence of four Axes, optional
+        Where to draw.
+    f_range : (float, float)
+        The frequency range [Hz].
+    title : str or None
+        The title (``"default"``: the axis's mass and belt mode).
 
     Returns
     -------
@@ -162,6 +211,17 @@ def plot_open_loop_transmissibility(p="x", ax=None, f_range=(0.1, 300.0),
     """|a_top / a_b| of one axis with its drive off (T_m = 0), two-inertia against rigid, and
     the plateaus of :func:`transmissibility_limits` (dotted).
 
+    Parameters
+    ----------
+    p : str or AxisParameters
+        The axis.
+    ax : Axes, optional
+        Where to draw.
+    f_range : (float, float)
+        The frequency range [Hz].
+    title : str or None
+        The title (``"default"``: the axis and its balance).
+
     Returns
     -------
     PlotHandle with ``lines`` = (two-inertia, rigid, plateau J_rot/J_tot, plateau J_screw/J*);
@@ -207,6 +267,15 @@ def plot_mode_shapes(p="x", ax=None, locked_motor: bool = True) -> PlotHandle:
     left, the motor at the right, the belt between, the rotation varying linearly along it.
     Amplitudes are travel-equivalent (r theta, r theta_m), normalised to 1 at the larger end.
 
+    Parameters
+    ----------
+    p : str or AxisParameters
+        The axis.
+    ax : Axes, optional
+        Where to draw.
+    locked_motor : bool
+        Draw the mode with the motor held still too.
+
     Returns
     -------
     PlotHandle with ``lines`` = (rigid-body mode, belt mode[, locked-motor mode]);
@@ -246,6 +315,13 @@ def plot_pneumatic_balance(balance: PneumaticBalance, axes=None) -> PlotHandle:
     """Residual force (gas force less weight) and gauge pressure over the stroke: adiabatic
     (the balance's own exponent), isothermal, and the linear spring -k x of (B3).
 
+    Parameters
+    ----------
+    balance : PneumaticBalance
+        The balance (:func:`rigtools.rigs.platform.balance`).
+    axes : pair of Axes, optional
+        Where to draw.
+
     Returns
     -------
     PlotHandle with ``axes`` = (residual force, pressure) and ``lines`` = (force adiabatic,
@@ -283,8 +359,23 @@ def plot_pneumatic_balance(balance: PneumaticBalance, axes=None) -> PlotHandle:
 
 def with_belt_stiffness(p: AxisParameters, k_belt_Nm_per_rad: float,
                         moving_mass_kg: float | None = None) -> AxisParameters:
-    """Axis ``p`` with a belt of the given torsional stiffness (and moving mass): the belt
-    frequency that stiffness gives, f = sqrt(k (1/J* + 1/J_m*)) / 2 pi."""
+    """Axis ``p`` with a belt of the given torsional stiffness (and moving mass).
+
+    The belt frequency that stiffness gives, f = sqrt(k (1/J* + 1/J_m*)) / 2 pi.
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+    k_belt_Nm_per_rad : float
+        The belt's torsional stiffness.
+    moving_mass_kg : float, optional
+        A new moving mass.
+
+    Returns
+    -------
+    AxisParameters
+    """
     if not (np.isfinite(k_belt_Nm_per_rad) and k_belt_Nm_per_rad > 0):
         raise ValueError(f"with_belt_stiffness: k_belt_Nm_per_rad must be positive, got {k_belt_Nm_per_rad!r}")
     q = p if moving_mass_kg is None else p.with_(moving_mass_kg=float(moving_mass_kg))
@@ -294,25 +385,48 @@ def with_belt_stiffness(p: AxisParameters, k_belt_Nm_per_rad: float,
     return q.with_(belt_frequency_Hz=f)
 
 
-def axis_bode_explorer(name: str = "x"):
-    """:func:`plot_axis_bode` of axis ``name`` with sliders for the moving mass and the belt's
-    torsional stiffness (a heavier payload on the same belt lowers the belt mode)."""
-    import ipywidgets as widgets
+def plot_held_out_force(result, ax=None, window_s: float | None = 1.0) -> PlotHandle:
+    """The held-out force of an ``axis-dynamics`` diagnosis against its models' predictions.
 
-    from rigtools.widgets import explore
+    The filtered force on the held-out part (the judged output), the nominal and the
+    extended model's predictions, over the first ``window_s`` of it; the samples the kind
+    leaves out (at rest, at reversals) are gaps.
 
-    p = axis(name)
-    k0 = p.k_belt_Nm_per_rad
+    Parameters
+    ----------
+    result : Diagnosis
+        A diagnosis of an ``axis-dynamics`` record.
+    ax : Axes, optional
+        Where to draw.
+    window_s : float or None
+        The time drawn from the start of the held-out part (None: all of it).
 
-    def view(moving_mass_kg: float = p.moving_mass_kg, k_belt_Nm_per_rad: float = k0):
-        return plot_axis_bode(with_belt_stiffness(p, k_belt_Nm_per_rad, moving_mass_kg))
+    Returns
+    -------
+    PlotHandle
+        ``lines`` = (measured, nominal[, extended]).
+    """
+    data = result.data
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.0, 3.6))
+    test = AxisDynamics().held_out(data)
+    t = data["t"][data["keep"][test]]
+    keep = np.ones(t.size, dtype=bool) if window_s is None else t <= t[0] + window_s
+    t = t[keep]
+    gap = np.r_[False, np.diff(t) > 1.5 * np.median(np.diff(t))]
 
-    style = {"description_width": "initial"}
-    layout = widgets.Layout(width="420px")
-    mass = widgets.FloatSlider(value=p.moving_mass_kg, min=1.0, max=30.0, step=0.5,
-                               description="moving mass M [kg]", style=style, layout=layout,
-                               continuous_update=False)
-    belt = widgets.FloatSlider(value=round(k0, 2), min=0.1, max=10.0, step=0.05,
-                               description="belt stiffness k_t [N m/rad]", style=style, layout=layout,
-                               continuous_update=False)
-    return explore(view, moving_mass_kg=mass, k_belt_Nm_per_rad=belt)
+    def broken(y):
+        return np.where(gap, np.nan, y[keep])
+
+    lines = [ax.plot(t, result.nominal_validation.y[keep], ls="none", marker=".", ms=3,
+                     color=COLORS["measured"], label="measured (filtered)")[0],
+             ax.plot(t, broken(result.nominal_validation.y_hat), color=COLORS["nominal"], lw=1.2,
+                     label=f"nominal, fit {result.nominal_fit_percent:.1f} %")[0]]
+    if result.findings:
+        lines.append(ax.plot(t, broken(result.extended_validation.y_hat), color=COLORS["extended"], lw=1.2,
+                             label=f"extended ({' + '.join(result.extended_causes)}), fit "
+                                   f"{result.extended_fit_percent:.1f} %")[0])
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("force [N]")
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, fontsize=8.5)
+    return PlotHandle(ax.figure, (ax,), tuple(lines))

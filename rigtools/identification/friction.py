@@ -1,11 +1,12 @@
-"""Friction of a platform axis: the laws, their identification, the compensation torque.
+"""Friction of a platform axis: identification of the law from the paper's tests.
 
 Torques are at the ball screw in N m, speeds of the screw in rad/s (with the
 1:1 belt, the motor's speed in steady motion); a positive speed drives the
 upper base in +x and the friction torque the motor must supply has the sign of
 the speed.
 
-The laws (paper Section IV.A, Figs. 4-6; Armstrong-Helouvry 1991, Olsson et al. 1998):
+The laws are those of :mod:`rigtools.physics.friction` (paper Section IV.A, Figs. 4-6;
+Armstrong-Helouvry 1991, Olsson et al. 1998):
 
 * Coulomb + viscous, ``T = Tc sign(v) + c v`` -- the model behind the viscous
   coefficient c of eq. (5), read off as the slope of Fig. 5;
@@ -16,7 +17,7 @@ The laws (paper Section IV.A, Figs. 4-6; Armstrong-Helouvry 1991, Olsson et al. 
   LuGre): the curve leaves the static level with zero slope, so that ``vs`` is
   plainly the speed at which the hump has fallen to 1/e, and the compensation
   torque built on it has no kink at the edge of its band;
-* direction-dependent parameters (:class:`rigtools.rigs.platform.Friction`):
+* direction-dependent parameters (:class:`rigtools.physics.friction.Friction`):
   Fig. 6 is not symmetric, which the paper puts down to misaligned guides and
   screw;
 * an optional torque offset ``T0`` (a current-sensor offset of the drive, or an
@@ -35,57 +36,38 @@ each direction to constant-velocity tests at speeds above the Stribeck region
 (Fig. 4), :func:`fit_stribeck` fits the Stribeck curve of each direction
 through both with ``scipy.optimize.least_squares`` and gives standard errors
 (Fig. 6), and :func:`fit_along_stroke` fits the variation along the stroke to
-breakaway tests at several positions.  :func:`compensation_torque` is the
-friction-compensating torque of Section V.B.
+breakaway tests at several positions.  The friction-compensating torque of
+Section V.B is :func:`rigtools.design.compensation.compensation_torque`; the
+chapter's figures are in :mod:`rigtools.figures.friction`.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 
 import numpy as np
+from scipy import stats
 
 from rigtools.identification.nls import fit_curve
 from rigtools.identification.regression import linear_regression
-from rigtools.physics.friction import (DELTA, Friction, FrictionAlongStroke, _check_delta, _speeds,
-                                       coulomb_viscous_torque, friction_torque, stribeck_level, stribeck_torque,
-                                       symmetric_friction)
-from rigtools.rigs.platform import AXES
-from rigtools.design.compensation import DEAD_BAND_RAD_PER_S, V_BAND_RAD_PER_S, compensation_torque
+from rigtools.physics.friction import DELTA, Friction, FrictionAlongStroke, friction_torque
 
-__all__ = [
-    "DELTA",
-    "coulomb_viscous_torque",
-    "stribeck_torque",
-    "friction_torque",
-    "symmetric_friction",
-    "FrictionAlongStroke",
-    "fit_along_stroke",
-    "DirectionLine",
-    "ViscousFit",
-    "fit_viscous",
-    "Breakaway",
-    "breakaway_torque",
-    "StribeckFit",
-    "fit_stribeck",
-    "plot_constant_velocity",
-    "plot_breakaway",
-    "plot_stribeck_curve",
-    "plot_compensation",
-    "plot_stribeck_explorer",
-]
+__all__ = ["fit_along_stroke", "DirectionLine", "ViscousFit", "fit_viscous", "Breakaway", "breakaway_torque",
+           "StribeckFit", "fit_stribeck", "direction_difference", "low_speed_excess"]
 
 
 _FRICTION_FIELDS = tuple(f.name for f in fields(Friction))
 
 
-# --- the laws ------------------------------------------------------------------------------
+def _speeds(v, caller: str) -> np.ndarray:
+    w = np.asarray(v, dtype=float)
+    if not np.all(np.isfinite(w)):
+        raise ValueError(f"{caller}: the speeds must be finite")
+    return w
 
 
-
-
-
-
+def _check_delta(delta, caller):
+    if not (np.ndim(delta) == 0 and np.isfinite(delta) and delta > 0):
+        raise ValueError(f"{caller}: the Stribeck exponent delta must be a positive number, got {delta!r}")
 
 
 # --- friction along the stroke ---------------------------------------------------------------
@@ -102,6 +84,18 @@ def fit_along_stroke(x_m, breakaway_Nm) -> FrictionAlongStroke:
     The factor is common to both directions (misalignment loads the nut and guides whichever
     way the axis moves); each direction keeps its own static level.  Nonlinear least squares
     (:func:`rigtools.identification.nls.fit_curve`) with standard errors from its covariance.
+
+    Parameters
+    ----------
+    x_m : array_like
+        Positions of the breakaway tests [m] (4 distinct at least).
+    breakaway_Nm : array_like
+        Their signed breakaway torques [N m] (the sign is the direction).
+
+    Returns
+    -------
+    FrictionAlongStroke
+        ``a1_per_m``, ``a2_per_m2`` and their standard errors.
     """
     x = _speeds(x_m, "fit_along_stroke").ravel()
     t = _speeds(breakaway_Nm, "fit_along_stroke").ravel()
@@ -133,7 +127,21 @@ def fit_along_stroke(x_m, breakaway_Nm) -> FrictionAlongStroke:
 
 @dataclass(frozen=True)
 class DirectionLine:
-    """The sliding line of one direction, ``|T| = Tc + c |v|``, with standard errors."""
+    """The sliding line of one direction, ``|T| = Tc + c |v|``, with standard errors.
+
+    Parameters
+    ----------
+    direction : int
+        +1 or -1.
+    Tc_Nm, c_Nms : float
+        Coulomb level and viscous slope.
+    se_Tc_Nm, se_c_Nms : float
+        Their standard errors.
+    rows : int
+        Tests the line was fitted to.
+    sigma_Nm : float
+        The rms residual of the line.
+    """
 
     direction: int       # +1 or -1
     Tc_Nm: float
@@ -144,13 +152,32 @@ class DirectionLine:
     sigma_Nm: float      # rms residual of the line
 
     def torque(self, v):
+        """The line's torque ``direction Tc + c v`` at speeds ``v`` [rad/s].
+
+        Parameters
+        ----------
+        v : array_like
+            Speed [rad/s].
+
+        Returns
+        -------
+        ndarray
+        """
         w = np.asarray(v, dtype=float)
         return self.direction * self.Tc_Nm + self.c_Nms * w
 
 
 @dataclass(frozen=True)
 class ViscousFit:
-    """The Coulomb + viscous lines of both directions fitted to constant-velocity tests (Fig. 5)."""
+    """The Coulomb + viscous lines of both directions fitted to constant-velocity tests (Fig. 5).
+
+    Parameters
+    ----------
+    positive, negative : DirectionLine or None
+        The line of each direction (None where the tests have none).
+    v_min_rad_per_s : float
+        The slowest speed the lines were fitted to.
+    """
 
     positive: DirectionLine | None
     negative: DirectionLine | None
@@ -158,6 +185,7 @@ class ViscousFit:
 
     @property
     def lines(self) -> tuple[DirectionLine, ...]:
+        """The fitted lines, positive first."""
         return tuple(d for d in (self.positive, self.negative) if d is not None)
 
     @property
@@ -182,6 +210,17 @@ def fit_viscous(v, T, v_min_rad_per_s: float = 20.0) -> ViscousFit:
     ``v_min_rad_per_s`` keeps the rows in the Stribeck region out: by default 20 rad/s, five
     Stribeck velocities of the platform's axes.  A direction with no rows is left out (None);
     one with fewer than 3 distinct speeds is refused.
+
+    Parameters
+    ----------
+    v, T : array_like
+        Constant-velocity tests: screw speed [rad/s] and steady torque [N m].
+    v_min_rad_per_s : float
+        The slowest speed used.
+
+    Returns
+    -------
+    ViscousFit
     """
     v, T = _table(v, T, "fit_viscous")
     if not v_min_rad_per_s >= 0:
@@ -210,7 +249,19 @@ def fit_viscous(v, T, v_min_rad_per_s: float = 20.0) -> ViscousFit:
 
 @dataclass(frozen=True)
 class Breakaway:
-    """Where a torque ramp set the axis moving: the static friction read off the ramp."""
+    """Where a torque ramp set the axis moving: the static friction read off the ramp.
+
+    Parameters
+    ----------
+    torque_Nm : float
+        The signed torque at breakaway.
+    time_s : float
+        When the axis broke away.
+    index : int
+        The sample there.
+    direction : int
+        +1 or -1.
+    """
 
     torque_Nm: float     # signed torque at breakaway
     time_s: float
@@ -230,6 +281,19 @@ def breakaway_torque(time_s, torque_Nm, motor_angle_rad, threshold_rad_per_s: fl
     20 ms late; the onset is taken where the speed last stood within a quarter of the
     threshold of the creep before (the median speed up to the detection), and the
     breakaway torque is the reading averaged over the window ending there.
+
+    Parameters
+    ----------
+    time_s, torque_Nm, motor_angle_rad : array_like
+        The test's samples: time, torque reading, motor encoder angle.
+    threshold_rad_per_s : float
+        The encoder speed that counts as motion.
+    window_s : float
+        The window the speed is taken over.
+
+    Returns
+    -------
+    Breakaway
     """
     caller = "breakaway_torque"
     t = np.asarray(time_s, dtype=float).ravel()
@@ -276,8 +340,22 @@ def breakaway_torque(time_s, torque_Nm, motor_angle_rad, threshold_rad_per_s: fl
 class StribeckFit:
     """The direction-dependent Stribeck curve fitted to constant-velocity and breakaway tests.
 
-    ``friction`` holds the estimate; ``std_errors`` the standard error of each of its fields;
-    ``covariance`` that of ``theta`` = (Tc_pos, Ts_pos, c_pos, Tc_neg, Ts_neg, c_neg, vs).
+    Parameters
+    ----------
+    friction : Friction
+        The estimate.
+    std_errors : dict
+        The standard error of each of its fields.
+    covariance : ndarray
+        That of ``theta`` = (Tc_pos, Ts_pos, c_pos, Tc_neg, Ts_neg, c_neg, vs).
+    delta : float
+        The Stribeck exponent, fixed.
+    fit_percent : float
+        The fit (4.19) of the curve to its measurements.
+    residual : ndarray
+        The residual (weighted).
+    rows : int
+        Measurements fitted.
     """
 
     friction: Friction
@@ -290,15 +368,37 @@ class StribeckFit:
 
     @property
     def theta(self) -> np.ndarray:
+        """The estimate as a vector, in the order of :class:`Friction`'s fields."""
         return np.array([getattr(self.friction, f) for f in _FRICTION_FIELDS])
 
     def curve(self, v):
+        """The fitted curve at speeds ``v``.
+
+        Parameters
+        ----------
+        v : array_like
+            Speed [rad/s].
+
+        Returns
+        -------
+        ndarray
+        """
         return friction_torque(v, self.friction, delta=self.delta)
 
     def band(self, v, level: float = 0.95):
-        """``(T, low, high)``: the curve and its pointwise confidence band (delta method)."""
-        from scipy import stats
+        """The curve and its pointwise confidence band (delta method).
 
+        Parameters
+        ----------
+        v : array_like
+            Speed [rad/s].
+        level : float
+            Confidence level.
+
+        Returns
+        -------
+        T, low, high : ndarray
+        """
         v = _speeds(v, "StribeckFit.band").ravel()
         theta = self.theta
         base = self.curve(v)
@@ -321,19 +421,27 @@ def _stribeck_model(theta, d):
 def fit_stribeck(v, T, breakaway_Nm=None, delta: float = DELTA, weights: str = "auto") -> StribeckFit:
     """Fit the direction-dependent Stribeck curve through constant-velocity tests and breakaway torques.
 
-    Parameters
-    ----------
-    v, T : constant-velocity tests: screw speed [rad/s] (non-zero) and steady torque [N m].
-    breakaway_Nm : signed breakaway torques [N m] (Fig. 4), each a measurement of the curve's
-        limit at 0+ (positive) or 0- (negative), i.e. of Ts_pos or -Ts_neg.
-    delta : the Stribeck exponent, fixed.
-    weights : ``"auto"`` weights each group (constant-velocity rows, breakaway torques of each
-        direction) by the inverse of its scatter, estimated from the data (a first unweighted
-        fit for the rows, the sample deviation for the breakaways); ``"equal"`` weights all alike.
-
     The fit is ``scipy.optimize.least_squares`` (through :func:`rigtools.identification.nls.fit_curve`)
     with Ts >= Tc, c >= 0 and vs > 0, started from the lines of :func:`fit_viscous` and a grid of vs;
     standard errors from ``sigma^2 (J^T J)^-1``.  Both directions are needed.
+
+    Parameters
+    ----------
+    v, T : array_like
+        Constant-velocity tests: screw speed [rad/s] (non-zero) and steady torque [N m].
+    breakaway_Nm : array_like, optional
+        Signed breakaway torques [N m] (Fig. 4), each a measurement of the curve's
+        limit at 0+ (positive) or 0- (negative), i.e. of Ts_pos or -Ts_neg.
+    delta : float
+        The Stribeck exponent, fixed.
+    weights : str
+        ``"auto"`` weights each group (constant-velocity rows, breakaway torques of each
+        direction) by the inverse of its scatter, estimated from the data (a first unweighted
+        fit for the rows, the sample deviation for the breakaways); ``"equal"`` weights all alike.
+
+    Returns
+    -------
+    StribeckFit
     """
     caller = "fit_stribeck"
     v, T = _table(v, T, caller)
@@ -419,223 +527,62 @@ def fit_stribeck(v, T, breakaway_Nm=None, delta: float = DELTA, weights: str = "
                        fit.residual, yy.size)
 
 
-# --- compensation (Section V.B) ----------------------------------------------------------------
+# --- what the tests show at a glance (the diagnosis's evidence) --------------------------------
 
+def direction_difference(v, T, rtol: float = 0.03) -> np.ndarray:
+    """The difference between the directions, ``T(+v) - |T(-v)|``, at the speeds measured in both.
 
-
-# --- figures of the chapter ------------------------------------------------------------------
-
-def _plotting():
-    from rigtools.figures import style as plotting
-    return plotting
-
-
-def plot_constant_velocity(v, T, fit: ViscousFit | None = None, ax=None) -> "PlotHandle":
-    """Fig. 5: steady torque against constant speed, with the line of each direction.
-
-    Returns a PlotHandle with ``lines`` = (measured points, then the line of each fitted direction).
-    """
-    P = _plotting()
-    v, T = _table(v, T, "plot_constant_velocity")
-    fig, ax = P._new_axes(ax)
-    lines = []
-    (m,) = ax.plot(v, T, ls="none", marker="o", mfc="none", mec=P.COLORS["measured"], mew=1.2,
-                   label="measured (steady mean)", zorder=3)
-    lines.append(m)
-    if fit is not None:
-        for d in fit.lines:
-            vv = np.linspace(d.direction * fit.v_min_rad_per_s, d.direction * np.max(np.abs(v)), 50)
-            if d.direction > 0 and fit.v_min_rad_per_s > 0:
-                vv = np.linspace(0.0, np.max(v), 50)
-            elif fit.v_min_rad_per_s > 0:
-                vv = np.linspace(np.min(v), 0.0, 50)
-            name = "positive" if d.direction > 0 else "negative"
-            (ln,) = ax.plot(vv, d.torque(vv), color=P.COLORS["nominal"], ls="-" if d.direction > 0 else "--",
-                            label=f"{name}: Tc = {d.Tc_Nm:.3f} N m, c = {1e3 * d.c_Nms:.2f}e-3 N m s")
-            lines.append(ln)
-        ax.axvspan(-fit.v_min_rad_per_s, fit.v_min_rad_per_s, color="#e8e8e8", zorder=0,
-                   label="left out (Stribeck region)")
-    ax.axhline(0.0, color="#808080", lw=0.8)
-    ax.axvline(0.0, color="#808080", lw=0.8)
-    ax.set_xlabel("screw speed v [rad/s]")
-    ax.set_ylabel("steady motor torque T [N m]")
-    ax.legend(loc="upper left")
-    return P.PlotHandle(fig, (ax,), tuple(lines))
-
-
-def plot_breakaway(runs, breakaways=None, labels=None, axes=None, window_s: float = 0.01,
-                   threshold_rad_per_s: float | None = 1.0) -> "PlotHandle":
-    """Fig. 4: breakaway tests -- the ramped torque (top) and the motor encoder's speed over
-    ``window_s`` (bottom) against time, the detection threshold dashed.
-
-    ``runs`` are objects with ``time_s``, ``torque_Nm`` and ``motor_angle_rad`` arrays (e.g. the
-    virtual rig's breakaway runs); ``breakaways`` the :class:`Breakaway` of each, marked.
-    Magnitudes are drawn, so both directions share the axes.  Returns a PlotHandle with
-    ``axes`` = (torque, speed) and ``lines`` = the torque lines, then the speed lines.
-    """
-    P = _plotting()
-    import matplotlib.pyplot as plt
-
-    runs = list(runs)
-    if not runs:
-        raise ValueError("plot_breakaway: no runs to draw")
-    if axes is None:
-        fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.6), sharex=True, gridspec_kw=dict(height_ratios=[1.3, 1.0]))
-    fig = axes[0].figure
-    labels = list(labels) if labels is not None else [None] * len(runs)
-    cycle = ["#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9"]
-    tlines, slines = [], []
-    top = 0.0
-    for i, run in enumerate(runs):
-        col = cycle[i % len(cycle)]
-        t = np.asarray(run.time_s, dtype=float)
-        th = np.asarray(run.motor_angle_rad, dtype=float)
-        h = float(np.median(np.diff(t)))
-        n = max(1, int(round(window_s / h)))
-        speed = np.abs(th[n:] - th[:-n]) / (n * h)
-        (lt,) = axes[0].plot(t, np.abs(run.torque_Nm), color=col, lw=1.1, label=labels[i])
-        (ls,) = axes[1].plot(t[n:], speed, color=col, lw=1.1)
-        tlines.append(lt)
-        slines.append(ls)
-        if breakaways is not None and breakaways[i] is not None:
-            b = breakaways[i]
-            axes[0].plot([b.time_s], [abs(b.torque_Nm)], ls="none", marker="v", ms=8, color=col, mec="black",
-                         zorder=4)
-            axes[1].axvline(b.time_s, color=col, lw=0.8, ls=":")
-        top = max(top, float(np.max(np.abs(run.torque_Nm))))
-    if threshold_rad_per_s is not None:
-        axes[1].axhline(threshold_rad_per_s, color=P.COLORS["reference"], ls="--", lw=1.2,
-                        label=f"threshold {threshold_rad_per_s:g} rad/s")
-        axes[1].set_ylim(0.0, 4.0 * threshold_rad_per_s)
-        axes[1].legend(loc="upper left")
-    axes[0].set_ylim(0.0, 1.15 * top)
-    axes[0].set_ylabel("|motor torque| [N m]")
-    axes[1].set_ylabel("|encoder speed| [rad/s]")
-    axes[1].set_xlabel("time [s]")
-    if any(lab is not None for lab in labels):
-        axes[0].legend(loc="upper left")
-    return P.PlotHandle(fig, tuple(axes), tuple(tlines + slines))
-
-
-def plot_stribeck_curve(friction: Friction | None = None, *, measured=None, breakaway_Nm=None,
-                        fit: StribeckFit | None = None, truth: Friction | None = None, delta: float = DELTA,
-                        v_max: float = 150.0, ax=None, legend: bool = True) -> "PlotHandle":
-    """Fig. 6: the Stribeck curve of both directions, with the measurements it was fitted to.
+    An offset T0 makes it ``2 T0`` at every speed; an asymmetry of the slopes makes it grow with
+    |v|, one of the humps makes it change at low speed.
 
     Parameters
     ----------
-    friction : the curve to draw (``fit.friction`` if ``fit`` is given and this is None).
-    measured : ``(v, T)`` of constant-velocity tests, drawn as open circles.
-    breakaway_Nm : signed breakaway torques, drawn at v = 0 as triangles.
-    fit : a :class:`StribeckFit`, whose 95 % band is shaded.
-    truth : a law to draw dotted for comparison (the virtual rig's).
-    v_max : the speed range drawn, +-v_max.
+    v, T : array_like
+        Constant-velocity tests: speed [rad/s] and steady torque [N m].
+    rtol : float
+        Rows whose |v| agree within this relative tolerance (of the slowest of them) are one speed;
+        the difference is of their mean torques.
 
-    Returns a PlotHandle with ``lines`` = (positive branch, negative branch, then the measured
-    points, the breakaway points and the truth's two branches, each if drawn).
+    Returns
+    -------
+    ndarray
+        Rows ``(|v|, T(+v) - |T(-v)|)``, slowest first.
     """
-    P = _plotting()
-    if friction is None:
-        if fit is None:
-            raise ValueError("plot_stribeck_curve: give a friction law or a fit")
-        friction = fit.friction
-    if not v_max > 0:
-        raise ValueError("plot_stribeck_curve: v_max must be positive")
-    fig, ax = P._new_axes(ax)
-    lines = []
-    for sign in (1, -1):
-        vv = sign * np.geomspace(1e-3 * v_max, v_max, 400)
-        vv = np.concatenate([[sign * 1e-9], vv])
-        label = "Stribeck curve" if sign > 0 else "_nolegend_"
-        (ln,) = ax.plot(vv, friction_torque(vv, friction, delta=delta), color=P.COLORS["extended"], label=label)
-        lines.append(ln)
-        if fit is not None:
-            _, lo, hi = fit.band(vv)
-            ax.fill_between(vv, lo, hi, color=P.COLORS["extended"], alpha=0.2, lw=0,
-                            label="95 % band" if sign > 0 else "_nolegend_")
-    if measured is not None:
-        mv, mt = _table(measured[0], measured[1], "plot_stribeck_curve")
-        keep = np.abs(mv) <= v_max
-        (m,) = ax.plot(mv[keep], mt[keep], ls="none", marker="o", mfc="none", mec=P.COLORS["measured"], mew=1.1,
-                       label="constant-velocity tests", zorder=3)
-        lines.append(m)
-    if breakaway_Nm is not None:
-        b = np.asarray(breakaway_Nm, dtype=float).ravel()
-        (mb,) = ax.plot(np.zeros_like(b), b, ls="none", marker="^", color=P.COLORS["measured"], ms=6,
-                        label="breakaway tests", zorder=4)
-        lines.append(mb)
-    if truth is not None:
-        for sign in (1, -1):
-            vv = sign * np.concatenate([[1e-9], np.geomspace(1e-3 * v_max, v_max, 400)])
-            (lt,) = ax.plot(vv, friction_torque(vv, truth, delta=delta), color=P.COLORS["reference"], ls=":",
-                            lw=1.6, label="virtual rig's law" if sign > 0 else "_nolegend_")
-            lines.append(lt)
-    ax.axhline(0.0, color="#808080", lw=0.8)
-    ax.axvline(0.0, color="#808080", lw=0.8)
-    ax.set_xlim(-v_max, v_max)
-    ax.set_xlabel("screw speed v [rad/s]")
-    ax.set_ylabel("friction torque T [N m]")
-    if legend:
-        ax.legend(loc="upper left")
-    return P.PlotHandle(fig, (ax,), tuple(lines))
+    v, y = _table(v, T, "direction_difference")
+    order = np.argsort(np.abs(v))
+    a = np.abs(v)[order]
+    groups, start = [], 0
+    for k in range(1, a.size + 1):
+        if k == a.size or a[k] > (1 + rtol) * a[start]:
+            groups.append(order[start:k])
+            start = k
+    out = []
+    for g in groups:
+        up, down = g[v[g] > 0], g[v[g] < 0]
+        if up.size and down.size:
+            out.append((np.abs(v[g]).mean(), y[up].mean() + y[down].mean()))
+    return np.array(out).reshape(-1, 2)
 
 
-def plot_compensation(friction: Friction, v_band_rad_per_s: float = V_BAND_RAD_PER_S,
-                      dead_band_rad_per_s: float = DEAD_BAND_RAD_PER_S, v_max: float = 10.0,
-                      delta: float = DELTA, ax=None) -> "PlotHandle":
-    """The compensation torque near zero speed against the friction law it compensates, the band
-    where it is not the full law shaded.
+def low_speed_excess(v, T, rtol: float = 1e-3) -> tuple[float, float]:
+    """How far the mean |T| at the slowest speed lies above the line through the faster half of the tests.
 
-    Returns a PlotHandle with ``lines`` = (friction law positive, negative, compensation).
+    Parameters
+    ----------
+    v, T : array_like
+        Constant-velocity tests: speed [rad/s] and steady torque [N m].
+    rtol : float
+        Rows within this relative tolerance of the slowest speed are at it.
+
+    Returns
+    -------
+    v_low, excess : float
+        The slowest speed [rad/s] and the excess of the torque there over the line through the
+        faster half of the tests, extrapolated to it [N m].
     """
-    P = _plotting()
-    fig, ax = P._new_axes(ax)
-    lines = []
-    for sign in (1, -1):
-        vv = sign * np.concatenate([[1e-9], np.linspace(1e-3, v_max, 300)])
-        (ln,) = ax.plot(vv, friction_torque(vv, friction, delta=delta), color=P.COLORS["extended"],
-                        label="friction law" if sign > 0 else "_nolegend_")
-        lines.append(ln)
-    vv = np.linspace(-v_max, v_max, 2001)
-    (lc,) = ax.plot(vv, compensation_torque(vv, friction, v_band_rad_per_s=v_band_rad_per_s,
-                                            dead_band_rad_per_s=dead_band_rad_per_s, delta=delta),
-                    color=P.COLORS["nominal"], ls="--",
-                    label=f"compensation (dead band {dead_band_rad_per_s:g}, ramp {v_band_rad_per_s:g} rad/s)")
-    lines.append(lc)
-    edge = dead_band_rad_per_s + v_band_rad_per_s
-    ax.axvspan(-edge, edge, color="#e8e8e8", zorder=0)
-    ax.axhline(0.0, color="#808080", lw=0.8)
-    ax.set_xlim(-v_max, v_max)
-    ax.set_xlabel("filtered encoder speed v [rad/s]")
-    ax.set_ylabel("torque [N m]")
-    ax.legend(loc="upper left")
-    return P.PlotHandle(fig, (ax,), tuple(lines))
-
-
-_X = AXES["x"].friction
-
-
-def plot_stribeck_explorer(Tc_pos_Nm: float = _X.Tc_pos_Nm, Ts_pos_Nm: float = _X.Ts_pos_Nm,
-                           c_pos_Nms: float = _X.c_pos_Nms, Tc_neg_Nm: float = _X.Tc_neg_Nm,
-                           Ts_neg_Nm: float = _X.Ts_neg_Nm, c_neg_Nms: float = _X.c_neg_Nms,
-                           vs_rad_per_s: float = _X.vs_rad_per_s, delta: float = DELTA,
-                           v_band_rad_per_s: float = V_BAND_RAD_PER_S,
-                           dead_band_rad_per_s: float = DEAD_BAND_RAD_PER_S) -> "PlotHandle":
-    """The figure of the chapter's widget: a Stribeck curve over +-150 rad/s (left) and near
-    zero with its compensation torque (right), from the friction parameters as numbers.
-
-    The defaults are the x axis's (:data:`rigtools.rigs.platform.AXES`).
-    """
-    import matplotlib.pyplot as plt
-
-    P = _plotting()
-    f = Friction(Tc_pos_Nm, max(Ts_pos_Nm, 0.0), c_pos_Nms, Tc_neg_Nm, max(Ts_neg_Nm, 0.0), c_neg_Nms,
-                 max(vs_rad_per_s, 1e-3))
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 4.0))
-    h1 = plot_stribeck_curve(f, delta=delta, ax=a1, v_max=150.0)
-    h2 = plot_compensation(f, v_band_rad_per_s=v_band_rad_per_s, dead_band_rad_per_s=dead_band_rad_per_s,
-                           v_max=max(5.0, 3 * vs_rad_per_s), delta=delta,
-                           ax=a2)
-    a1.set_title("over the test range")
-    a2.set_title("near zero speed")
-    return P.PlotHandle(fig, (a1, a2), h1.lines + h2.lines)
+    v, t = _table(v, T, "low_speed_excess")
+    a, t = np.abs(v), np.abs(t)
+    fast = a >= np.median(a)
+    slope, icpt = np.polyfit(a[fast], t[fast], 1)
+    low = a <= np.min(a) * (1 + rtol)
+    return float(np.min(a)), float(np.mean(t[low]) - (icpt + slope * np.min(a)))

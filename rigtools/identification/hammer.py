@@ -41,17 +41,14 @@ import control as ct
 import numpy as np
 from scipy.optimize import least_squares
 
-from rigtools.figures.style import COLORS, LINESTYLES, PlotHandle
+from rigtools.physics.axis import AxisParameters, axis_state_space
 from rigtools.spectra import amplitude_spectrum
-from rigtools.physics.axis import axis_state_space
-from rigtools.physics.axis import AxisParameters
 
 __all__ = ["HammerError", "FRF", "Peak", "Damping", "ModalFit", "frf_h1", "acceleration_spectrum",
            "correct_sensor", "prevalent_frequency", "antiresonance", "half_power_damping", "modal_fit",
-           "belt_stiffness", "inertia_ratio", "model_accelerance", "linearised_modes", "plot_hits",
-           "plot_spectrum", "plot_frf", "plot_accelerance"]
+           "belt_stiffness", "inertia_ratio", "model_accelerance", "linearised_modes"]
 
-TAU = 2.0 * math.pi
+_TAU = 2.0 * math.pi
 
 
 class HammerError(ValueError):
@@ -60,7 +57,23 @@ class HammerError(ValueError):
 
 @dataclass(frozen=True)
 class FRF:
-    """An accelerance estimate: H [(m/s^2)/N] at ``frequency_Hz`` with its coherence and variance."""
+    """An accelerance estimate: H [(m/s^2)/N] at ``frequency_Hz`` with its coherence and variance.
+
+    Parameters
+    ----------
+    frequency_Hz : ndarray
+        The frequency grid.
+    H : ndarray
+        The complex accelerance there.
+    coherence : ndarray
+        The coherence of the hits.
+    variance : ndarray
+        The variance of H.
+    n_hits : int
+        Hits averaged.
+    pad_factor : int
+        The zero-padding factor of the grid.
+    """
 
     frequency_Hz: np.ndarray
     H: np.ndarray
@@ -71,6 +84,7 @@ class FRF:
 
     @property
     def magnitude(self) -> np.ndarray:
+        """|H|."""
         return np.abs(self.H)
 
     @property
@@ -86,7 +100,19 @@ class FRF:
 
 @dataclass(frozen=True)
 class Peak:
-    """The prevalent frequency: the refined peak of |H| with its standard deviation."""
+    """The prevalent frequency: the refined peak of |H| with its standard deviation.
+
+    Parameters
+    ----------
+    frequency_Hz, std_Hz : float
+        The refined peak and its bootstrap standard deviation.
+    magnitude : float
+        |H| there.
+    index : int
+        The grid's bin of the peak.
+    coherence : float
+        The coherence there.
+    """
 
     frequency_Hz: float
     std_Hz: float
@@ -97,7 +123,15 @@ class Peak:
 
 @dataclass(frozen=True)
 class Damping:
-    """A modal damping ratio by half power: the crossings f_1 < f_0 < f_2 of |H|_max / sqrt 2."""
+    """A modal damping ratio by half power: the crossings f_1 < f_0 < f_2 of |H|_max / sqrt 2.
+
+    Parameters
+    ----------
+    zeta, std : float
+        The damping ratio and its bootstrap standard deviation.
+    f1_Hz, f2_Hz : float
+        The half-power crossings.
+    """
 
     zeta: float
     std: float
@@ -107,7 +141,25 @@ class Damping:
 
 @dataclass(frozen=True)
 class ModalFit:
-    """One mode with a residual, H = R_0 + A s^2 / (s^2 + 2 zeta w_0 s + w_0^2), fitted on a band."""
+    """One mode with a residual, H = R_0 + A s^2 / (s^2 + 2 zeta w_0 s + w_0^2), fitted on a band.
+
+    Calling it evaluates H at frequencies [Hz].
+
+    Parameters
+    ----------
+    frequency_Hz, zeta : float
+        The mode's natural frequency and damping ratio.
+    residue : complex
+        A.
+    residual : complex
+        R_0.
+    std_frequency_Hz, std_zeta : float
+        Their standard errors.
+    band_Hz : tuple
+        The band fitted.
+    chi2_per_dof : float
+        The weighted residual's chi^2 per degree of freedom.
+    """
 
     frequency_Hz: float
     zeta: float
@@ -119,8 +171,8 @@ class ModalFit:
     chi2_per_dof: float
 
     def __call__(self, f_Hz) -> np.ndarray:
-        s = 1j * TAU * np.asarray(f_Hz, dtype=float)
-        w0 = TAU * self.frequency_Hz
+        s = 1j * _TAU * np.asarray(f_Hz, dtype=float)
+        w0 = _TAU * self.frequency_Hz
         return self.residual + self.residue * s ** 2 / (s ** 2 + 2 * self.zeta * w0 * s + w0 ** 2)
 
     @property
@@ -156,6 +208,23 @@ def frf_h1(force, acceleration, sample_rate_Hz: float, pretrigger_s: float = 0.0
     the estimate; None keeps it all.  ``pad_factor`` > 1 zero-pads each record to that many
     times its length: the spectra are then interpolated between the record's own bins (valid when
     the response has died out within the record), which refines a peak without adding resolution.
+
+    Parameters
+    ----------
+    force, acceleration : array_like
+        One hit or hits x samples [N], [m/s^2].
+    sample_rate_Hz : float
+        The sample rate.
+    pretrigger_s : float
+        The record's time before the blow.
+    force_window_s : float or None
+        The force window's length after the pre-trigger (None: no window).
+    pad_factor : int
+        Zero-padding factor.
+
+    Returns
+    -------
+    FRF
     """
     caller = "frf_h1"
     f = _hits(force, "force", caller)
@@ -201,8 +270,22 @@ def frf_h1(force, acceleration, sample_rate_Hz: float, pretrigger_s: float = 0.0
 
 
 def acceleration_spectrum(acceleration, sample_rate_Hz: float, pad_factor: int = 1):
-    """(f [Hz], peak amplitude [m/s^2]) of an acceleration record (paper Fig. 8), averaged in
-    power over hits."""
+    """The peak amplitude spectrum of an acceleration record (paper Fig. 8), averaged in power over hits.
+
+    Parameters
+    ----------
+    acceleration : array_like
+        One hit or hits x samples [m/s^2].
+    sample_rate_Hz : float
+        The sample rate.
+    pad_factor : int
+        Zero-padding factor.
+
+    Returns
+    -------
+    f, amplitude : ndarray
+        Frequencies [Hz] and peak amplitudes [m/s^2].
+    """
     a = _hits(acceleration, "acceleration", "acceleration_spectrum")
     spectra = [amplitude_spectrum(row, sample_rate_Hz, pad_factor=pad_factor) for row in a]
     f = spectra[0][0]
@@ -210,12 +293,23 @@ def acceleration_spectrum(acceleration, sample_rate_Hz: float, pad_factor: int =
 
 
 def correct_sensor(frf: FRF, sensor) -> FRF:
-    """The FRF divided by a sensor's transfer function (a python-control system of s), where it
-    is not zero; at DC the bin is left out (set to 0)."""
+    """The FRF divided by a sensor's transfer function, where it is not zero; the DC bin is set to 0.
+
+    Parameters
+    ----------
+    frf : FRF
+        The measured FRF.
+    sensor : control.LTI
+        The sensor's transfer function (a system of s).
+
+    Returns
+    -------
+    FRF
+    """
     f = frf.frequency_Hz
     g = np.ones(f.size, dtype=complex)
     nz = f > 0
-    g[nz] = np.asarray(ct.frequency_response(sensor, TAU * f[nz]).complex).ravel()
+    g[nz] = np.asarray(ct.frequency_response(sensor, _TAU * f[nz]).complex).ravel()
     g[~nz] = np.inf
     H = frf.H / g
     return FRF(f, H, frf.coherence, frf.variance / np.abs(g) ** 2, frf.n_hits, frf.pad_factor)
@@ -258,7 +352,25 @@ def _draws(frf: FRF, n: int, seed: int):
 
 def prevalent_frequency(frf: FRF, band_Hz=(5.0, 200.0), min_coherence: float = 0.8,
                         n_bootstrap: int = 200, seed: int = 0) -> Peak:
-    """The largest resolved peak of |H| in ``band_Hz``, refined, with a bootstrap standard deviation."""
+    """The largest resolved peak of |H| in ``band_Hz``, refined, with a bootstrap standard deviation.
+
+    Parameters
+    ----------
+    frf : FRF
+        The accelerance.
+    band_Hz : (float, float)
+        The band searched.
+    min_coherence : float
+        The least coherence at the peak.
+    n_bootstrap : int
+        Bootstrap draws of H1.
+    seed : int
+        The bootstrap's seed.
+
+    Returns
+    -------
+    Peak
+    """
     caller = "prevalent_frequency"
     idx = _band(frf, band_Hz, caller)
     mag = frf.magnitude
@@ -295,8 +407,22 @@ def prevalent_frequency(frf: FRF, band_Hz=(5.0, 200.0), min_coherence: float = 0
 
 
 def antiresonance(frf: FRF, peak: Peak, below_Hz: float | None = None) -> float:
-    """The frequency [Hz] of the deepest minimum of |H| between ``below_Hz`` (default 0.5 f_0) and
-    the peak, refined like the peak."""
+    """The deepest minimum of |H| below the peak, refined like the peak.
+
+    Parameters
+    ----------
+    frf : FRF
+        The accelerance.
+    peak : Peak
+        The resonance.
+    below_Hz : float, optional
+        The lower end of the search (default half the peak's frequency).
+
+    Returns
+    -------
+    float
+        The anti-resonance [Hz].
+    """
     f = frf.frequency_Hz
     lo = 0.5 * peak.frequency_Hz if below_Hz is None else below_Hz
     idx = np.flatnonzero((f >= lo) & (f < f[peak.index]))
@@ -327,7 +453,23 @@ def _half_power(mag, f, i, lo_idx, hi_idx):
 
 
 def half_power_damping(frf: FRF, peak: Peak, n_bootstrap: int = 200, seed: int = 1) -> Damping:
-    """zeta = (f_2 - f_1) / (2 f_0) from the half-power crossings around ``peak``."""
+    """zeta = (f_2 - f_1) / (2 f_0) from the half-power crossings around ``peak``.
+
+    Parameters
+    ----------
+    frf : FRF
+        The accelerance.
+    peak : Peak
+        The resonance.
+    n_bootstrap : int
+        Bootstrap draws of H1.
+    seed : int
+        The bootstrap's seed.
+
+    Returns
+    -------
+    Damping
+    """
     f = frf.frequency_Hz
     mag = frf.magnitude
     lo_idx = max(1, peak.index - int(round(0.5 * peak.frequency_Hz / frf.bin_Hz)))
@@ -343,18 +485,33 @@ def half_power_damping(frf: FRF, peak: Peak, n_bootstrap: int = 200, seed: int =
 
 
 def modal_fit(frf: FRF, peak: Peak, band=(0.7, 1.4)) -> ModalFit:
-    """Fit one mode with a residual on ``band`` (fractions of the peak frequency), weighted by the
-    variance of H1; R_0 and A are solved by linear least squares inside the search over (w_0, zeta)."""
+    """Fit one mode with a residual on a band around the peak, weighted by the variance of H1.
+
+    R_0 and A are solved by linear least squares inside the search over (w_0, zeta).
+
+    Parameters
+    ----------
+    frf : FRF
+        The accelerance.
+    peak : Peak
+        The resonance.
+    band : (float, float)
+        The band as fractions of the peak's frequency.
+
+    Returns
+    -------
+    ModalFit
+    """
     caller = "modal_fit"
     f = frf.frequency_Hz
     idx = _band(frf, (band[0] * peak.frequency_Hz, band[1] * peak.frequency_Hz), caller)
     idx = idx[idx % frf.pad_factor == 0]     # the record's own (independent) bins only
-    s = 1j * TAU * f[idx]
+    s = 1j * _TAU * f[idx]
     H = frf.H[idx]
     w = 1.0 / np.sqrt(np.maximum(frf.variance[idx], 1e-12 * np.max(np.abs(H)) ** 2))
 
     def solve(z):
-        w0, zeta = TAU * z[0], z[1]
+        w0, zeta = _TAU * z[0], z[1]
         basis = np.column_stack([np.ones_like(s), s ** 2 / (s ** 2 + 2 * zeta * w0 * s + w0 ** 2)])
         coef, *_ = np.linalg.lstsq(basis * w[:, None], H * w, rcond=None)
         r = (basis @ coef - H) * w
@@ -381,17 +538,45 @@ def modal_fit(frf: FRF, peak: Peak, band=(0.7, 1.4)) -> ModalFit:
 
 def belt_stiffness(frequency_Hz: float, J_star_kgm2: float, J_motor_star_kgm2: float,
                    std_Hz: float = 0.0) -> tuple[float, float]:
-    """(k_t [N m/rad], its standard deviation) from the free-free frequency and the inertias:
-    omega^2 = k_t (1/J* + 1/J_m*), the belt mode of eq. (8) with the motor torque-free."""
+    """The belt stiffness from the free-free frequency and the inertias.
+
+    omega^2 = k_t (1/J* + 1/J_m*), the belt mode of eq. (8) with the motor torque-free.
+
+    Parameters
+    ----------
+    frequency_Hz : float
+        The free-free mode.
+    J_star_kgm2, J_motor_star_kgm2 : float
+        The inertias on the screw and on the motor.
+    std_Hz : float
+        The frequency's standard deviation.
+
+    Returns
+    -------
+    k, std : float
+        k_t [N m/rad] and its standard deviation.
+    """
     if not (frequency_Hz > 0 and J_star_kgm2 > 0 and J_motor_star_kgm2 > 0):
         raise HammerError("belt_stiffness: the frequency and both inertias must be positive")
-    w = TAU * frequency_Hz
+    w = _TAU * frequency_Hz
     k = w ** 2 / (1.0 / J_star_kgm2 + 1.0 / J_motor_star_kgm2)
     return float(k), float(2.0 * k * std_Hz / frequency_Hz)
 
 
 def inertia_ratio(frequency_Hz: float, antiresonance_Hz: float) -> float:
-    """J_m*/J* = (f_0 / f_a)^2 - 1: the free-free mode against the motor side alone on the belt."""
+    """J_m*/J* = (f_0 / f_a)^2 - 1: the free-free mode against the motor side alone on the belt.
+
+    Parameters
+    ----------
+    frequency_Hz : float
+        The free-free mode f_0.
+    antiresonance_Hz : float
+        The anti-resonance f_a (below f_0).
+
+    Returns
+    -------
+    float
+    """
     if not 0 < antiresonance_Hz < frequency_Hz:
         raise HammerError("inertia_ratio: the anti-resonance must lie below the resonance")
     return float((frequency_Hz / antiresonance_Hz) ** 2 - 1.0)
@@ -400,9 +585,24 @@ def inertia_ratio(frequency_Hz: float, antiresonance_Hz: float) -> float:
 # --- the model's side: the accelerance of eq. (10) with the motor torque-free ----------------
 
 def model_accelerance(p: AxisParameters, f_Hz, c_Nms: float | None = None) -> np.ndarray:
-    """a_top / F [(m/s^2)/N] of the two-inertia axis, eq. (10), for a force F on the upper base
-    (a torque r F on the screw) with the motor torque-free; ``c_Nms`` replaces the viscous
-    coefficient (the local slope of the friction where the axis slides)."""
+    """a_top / F of the two-inertia axis, eq. (10), for a force F on the upper base, motor torque-free.
+
+    The force is a torque r F on the screw.
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+    f_Hz : array_like
+        Frequencies.
+    c_Nms : float, optional
+        Replaces the viscous coefficient (the local slope of the friction where the axis slides).
+
+    Returns
+    -------
+    ndarray
+        The complex accelerance [(m/s^2)/N].
+    """
     q = p if c_Nms is None else p.with_(c_Nms=float(c_Nms))
     sys = axis_state_space(q)
     f = np.asarray(f_Hz, dtype=float)
@@ -411,118 +611,21 @@ def model_accelerance(p: AxisParameters, f_Hz, c_Nms: float | None = None) -> np
 
 
 def linearised_modes(p: AxisParameters, c_Nms: float | None = None) -> dict[str, float]:
-    """The belt mode of eq. (10) (motor torque-free) from its eigenvalues: natural frequency [Hz]
-    and damping ratio, with the viscous coefficient ``c_Nms`` if given."""
+    """The belt mode of eq. (10) (motor torque-free) from its eigenvalues.
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+    c_Nms : float, optional
+        Replaces the viscous coefficient.
+
+    Returns
+    -------
+    dict
+        ``frequency_Hz`` and ``zeta``.
+    """
     q = p if c_Nms is None else p.with_(c_Nms=float(c_Nms))
     wn, zeta, _ = ct.damp(axis_state_space(q), doprint=False)
     i = int(np.argmax(wn))
-    return {"frequency_Hz": float(wn[i] / TAU), "zeta": float(zeta[i])}
-
-
-# --- figures ------------------------------------------------------------------------------
-
-def plot_hits(time, force, acceleration, axes=None, window_s=(0.0, 0.4), hit: int | None = None) -> PlotHandle:
-    """The hammer's force and the upper base's acceleration against time (paper Fig. 7): every hit
-    in grey, ``hit`` (default the first) in black.  Returns a handle with lines (force, acceleration)
-    of the hit drawn in black."""
-    f = _hits(force, "force", "plot_hits")
-    a = _hits(acceleration, "acceleration", "plot_hits")
-    t = np.asarray(time, dtype=float)
-    if axes is None:
-        import matplotlib.pyplot as plt
-        fig, axes = plt.subplots(2, 1, figsize=(7.0, 4.8), sharex=True)
-    ax_f, ax_a = axes
-    k = 0 if hit is None else int(hit)
-    for row_f, row_a in zip(f, a):
-        ax_f.plot(1e3 * t, row_f, color="#b0b0b0", lw=0.8)
-        ax_a.plot(1e3 * t, row_a, color="#b0b0b0", lw=0.8)
-    (lf,) = ax_f.plot(1e3 * t, f[k], color=COLORS["measured"], lw=1.2)
-    (la,) = ax_a.plot(1e3 * t, a[k], color=COLORS["measured"], lw=1.0)
-    ax_f.set_ylabel("hammer force [N]")
-    ax_a.set_ylabel("acceleration [m/s$^2$]")
-    ax_a.set_xlabel("time [ms]")
-    ax_a.set_xlim(1e3 * window_s[0], 1e3 * window_s[1])
-    return PlotHandle(ax_f.figure, (ax_f, ax_a), (lf, la))
-
-
-def plot_spectrum(f_Hz, amplitude, ax=None, f_max: float = 150.0, mark_Hz: float | None = None) -> PlotHandle:
-    """The acceleration's peak amplitude spectrum (paper Fig. 8), with the prevalent frequency marked."""
-    import matplotlib.pyplot as plt
-    if ax is None:
-        _, ax = plt.subplots()
-    f = np.asarray(f_Hz, dtype=float)
-    keep = f <= f_max
-    (line,) = ax.plot(f[keep], np.asarray(amplitude)[keep], color=COLORS["measured"], lw=1.2)
-    texts = []
-    if mark_Hz is not None:
-        ax.axvline(mark_Hz, color=COLORS["reference"], ls=":", lw=1.2)
-        texts.append(ax.annotate(f"{mark_Hz:.1f} Hz", xy=(mark_Hz, ax.get_ylim()[1] * 0.9), xytext=(6, 0),
-                                 textcoords="offset points", color=COLORS["reference"]))
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("amplitude [m/s$^2$]")
-    ax.set_xlim(0, f_max)
-    return PlotHandle(ax.figure, (ax,), (line,), tuple(texts))
-
-
-def plot_frf(frf: FRF, axes=None, models: dict | None = None, band_Hz=(20.0, 90.0), raw: FRF | None = None,
-             fit: ModalFit | None = None) -> PlotHandle:
-    """|H1| with the coherence below it on ``band_Hz``; ``models`` {label: (f, H)} drawn in the house
-    colours, ``raw`` the FRF before the sensor's correction, ``fit`` the modal fit on its band."""
-    import matplotlib.pyplot as plt
-    if axes is None:
-        fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.0), sharex=True, height_ratios=(3, 1))
-    ax_h, ax_c = axes
-    f = frf.frequency_Hz
-    keep = (f >= band_Hz[0]) & (f <= band_Hz[1])
-    lines = []
-    if raw is not None:
-        (l0,) = ax_h.plot(f[keep], np.abs(raw.H[keep]), color="#a0a0a0", lw=1.0, label="measured, uncorrected")
-        lines.append(l0)
-    (l1,) = ax_h.plot(f[keep], np.abs(frf.H[keep]), color=COLORS["measured"], lw=1.4, label="measured H1")
-    lines.append(l1)
-    for label, (fm, hm) in (models or {}).items():
-        key = label.split()[0].lower()
-        (lm,) = ax_h.plot(fm, np.abs(hm), color=COLORS.get(key, COLORS["nominal"]),
-                          ls=LINESTYLES.get(key, "-"), lw=1.4, label=label)
-        lines.append(lm)
-    if fit is not None:
-        ff = np.linspace(*fit.band_Hz, 400)
-        (lf,) = ax_h.plot(ff, np.abs(fit(ff)), color=COLORS["extended"], ls="--", lw=1.4, label="modal fit")
-        lines.append(lf)
-    ax_h.set_yscale("log")
-    ax_h.set_ylabel("|a / F| [(m/s$^2$)/N]")
-    ax_h.legend()
-    (lc,) = ax_c.plot(f[keep], frf.coherence[keep], color=COLORS["measured"], lw=1.2)
-    lines.append(lc)
-    ax_c.set_ylim(0.0, 1.05)
-    ax_c.set_ylabel("coherence [-]")
-    ax_c.set_xlabel("frequency [Hz]")
-    ax_c.set_xlim(*band_Hz)
-    return PlotHandle(ax_h.figure, (ax_h, ax_c), tuple(lines))
-
-
-def plot_accelerance(p: AxisParameters, belt_Hz: float = 48.0, belt_damping: float = 0.02, measured: FRF | None = None,
-                     c_Nms: float | None = None, ax=None, band_Hz=(20.0, 90.0)) -> PlotHandle:
-    """The model's accelerance with the belt at ``belt_Hz`` and ``belt_damping`` (the inertias fixed),
-    against a measured FRF: the static figure and the widget of the chapter."""
-    import matplotlib.pyplot as plt
-    if ax is None:
-        _, ax = plt.subplots()
-    q = p.with_(belt_frequency_Hz=float(belt_Hz), belt_damping=float(belt_damping))
-    f = np.linspace(band_Hz[0], band_Hz[1], 800)
-    lines = []
-    if measured is not None:
-        keep = (measured.frequency_Hz >= band_Hz[0]) & (measured.frequency_Hz <= band_Hz[1])
-        (lm,) = ax.plot(measured.frequency_Hz[keep], np.abs(measured.H[keep]), color=COLORS["measured"], lw=1.4,
-                        label="measured H1")
-        lines.append(lm)
-    (ln,) = ax.plot(f, np.abs(model_accelerance(q, f, c_Nms)), color=COLORS["nominal"], lw=1.4,
-                    label=f"model: belt {belt_Hz:.1f} Hz, zeta {belt_damping:.3f}")
-    lines.append(ln)
-    ax.set_yscale("log")
-    ax.set_ylim(0.01, 1.0)
-    ax.set_xlim(*band_Hz)
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("|a / F| [(m/s$^2$)/N]")
-    ax.legend(loc="upper left")
-    return PlotHandle(ax.figure, (ax,), tuple(lines))
+    return {"frequency_Hz": float(wn[i] / _TAU), "zeta": float(zeta[i])}

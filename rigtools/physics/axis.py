@@ -28,9 +28,8 @@ import numpy as np
 
 from rigtools.physics.friction import Friction
 
-__all__ = ["matrices", "axis_state_space", "base_excited_plant", "rigid_plant", "belt_modes",
+__all__ = ["AxisParameters", "matrices", "axis_state_space", "base_excited_plant", "rigid_plant", "belt_modes",
            "open_loop_transmissibility"]
-
 
 
 @dataclass(frozen=True)
@@ -39,7 +38,33 @@ class AxisParameters:
 
     Rotations are of the ball screw (theta) and of the motor (theta_m); the
     screw converts theta to the upper base's travel x = r theta relative to the
-    lower base, r = lead / 2 pi.
+    lower base, r = lead / 2 pi.  The platform's three axes are
+    :data:`rigtools.rigs.platform.AXES`.
+
+    Parameters
+    ----------
+    name : str
+        The axis's name (``"x"``).
+    moving_mass_kg : float
+        The mass the screw carries (upper base, carriages).
+    lead_m : float
+        The screw's lead per revolution.
+    J_screw_kgm2, J_motor_kgm2 : float
+        Inertias of the screw with its pulley and of the motor's rotor with its pulley.
+    belt_frequency_Hz : float
+        The free-free belt mode (motor torque-free); it sets the belt stiffness.
+    belt_damping : float
+        The belt mode's damping ratio.
+    c_Nms : float
+        The viscous coefficient at the screw [N m s/rad].
+    force_max_N : float
+        The largest force of the drive at the upper base.
+    stroke_m : float
+        The travel either side of the centre.
+    friction : Friction
+        The friction at the screw (:class:`rigtools.physics.friction.Friction`).
+    balance_stiffness_N_per_m : float
+        The residual stiffness of a pneumatic gravity balance (z), 0 if none.
     """
 
     name: str
@@ -57,6 +82,7 @@ class AxisParameters:
 
     @property
     def r_m_per_rad(self) -> float:
+        """The screw's travel per radian, lead / 2 pi."""
         return self.lead_m / (2 * math.pi)
 
     @property
@@ -71,10 +97,12 @@ class AxisParameters:
 
     @property
     def J_total_kgm2(self) -> float:
+        """The whole inertia on the screw axis, J* + J_m*."""
         return self.J_star_kgm2 + self.J_motor_star_kgm2
 
     @property
     def effective_mass_kg(self) -> float:
+        """The whole inertia as a mass at the upper base, J_tot / r^2."""
         return self.J_total_kgm2 / self.r_m_per_rad ** 2
 
     @property
@@ -92,19 +120,42 @@ class AxisParameters:
 
     @property
     def torque_max_Nm(self) -> float:
+        """The largest motor torque, F_max r."""
         return self.force_max_N * self.r_m_per_rad
 
     @property
     def acceleration_max_m_per_s2(self) -> float:
+        """The largest acceleration of the upper base, F_max / m_eff."""
         return self.force_max_N / self.effective_mass_kg
 
     def with_(self, **changes) -> "AxisParameters":
+        """A copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            Field names and their new values.
+
+        Returns
+        -------
+        AxisParameters
+        """
         return replace(self, **changes)
 
 
-
 def matrices(p: AxisParameters):
-    """M_i, C_i, K_i of eq. (5) for axis ``p`` (C_i with the belt damping)."""
+    """M_i, C_i, K_i of eq. (5) for axis ``p`` (C_i with the belt damping).
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+
+    Returns
+    -------
+    M, C, K : ndarray
+        2 x 2 inertia, damping and stiffness matrices on ``[theta, theta_m]``.
+    """
     M = np.diag([p.J_star_kgm2, p.J_motor_star_kgm2])
     cb, k = p.c_belt_Nms_per_rad, p.k_belt_Nm_per_rad
     C = np.array([[p.c_Nms + cb, -cb], [-cb, cb]])
@@ -113,8 +164,19 @@ def matrices(p: AxisParameters):
 
 
 def axis_state_space(p: AxisParameters) -> ct.StateSpace:
-    """Eq. (10): inputs [T_m, T_d] (N m), states [theta', theta_m', theta, theta_m],
-    outputs [theta (rad), theta_m (rad), theta' (rad/s), theta'' (rad/s^2)]."""
+    """Eq. (10) in state space.
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs [T_m, T_d] (N m), states [theta', theta_m', theta, theta_m], outputs
+        [theta (rad), theta_m (rad), theta' (rad/s), theta'' (rad/s^2)].
+    """
     M, C, K = matrices(p)
     Mi = np.linalg.inv(M)
     A = np.block([[-Mi @ C, -Mi @ K], [np.eye(2), np.zeros((2, 2))]])
@@ -127,11 +189,20 @@ def axis_state_space(p: AxisParameters) -> ct.StateSpace:
 
 
 def base_excited_plant(p: AxisParameters) -> ct.StateSpace:
-    """The axis between its lower and upper base: inputs [T_m (N m), a_b (m/s^2)],
-    outputs [a_top (m/s^2), x (m, relative travel), v (m/s, relative), and the same travel and
-    speed read at the motor (its encoder), x_m = r theta_m and v_m].
+    """The axis between its lower and upper base, with the balance of z as a spring if any.
 
-    Includes the pneumatic balance of z as a spring on the travel, if any."""
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs [T_m (N m), a_b (m/s^2)], outputs [a_top (m/s^2), x (m, relative travel),
+        v (m/s, relative), and the same travel and speed read at the motor (its encoder),
+        x_m = r theta_m and v_m].
+    """
     r = p.r_m_per_rad
     sys = axis_state_space(p)
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
@@ -151,7 +222,18 @@ def base_excited_plant(p: AxisParameters) -> ct.StateSpace:
 
 
 def rigid_plant(p: AxisParameters) -> ct.StateSpace:
-    """The belt taken as rigid: one inertia J* + J_m* on the screw; same inputs and outputs."""
+    """The belt taken as rigid: one inertia J* + J_m* on the screw.
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+
+    Returns
+    -------
+    control.StateSpace
+        The inputs and outputs of :func:`base_excited_plant`.
+    """
     r, J = p.r_m_per_rad, p.J_total_kgm2
     c = p.c_Nms
     kpn = p.balance_stiffness_N_per_m * r ** 2
@@ -164,9 +246,20 @@ def rigid_plant(p: AxisParameters) -> ct.StateSpace:
 
 
 def belt_modes(p: AxisParameters) -> dict[str, float]:
-    """Natural frequencies [Hz]: the free-free belt mode (motor torque-free), its
-    anti-resonance seen at the screw (motor side alone on the belt) and the
-    locked-motor mode (screw side alone on the belt)."""
+    """Natural frequencies of the belt.
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+
+    Returns
+    -------
+    dict
+        ``free_Hz``: the free-free belt mode (motor torque-free); ``antiresonance_Hz``: its
+        anti-resonance seen at the screw (motor side alone on the belt); ``locked_motor_Hz``:
+        the locked-motor mode (screw side alone on the belt).
+    """
     k = p.k_belt_Nm_per_rad
     Js, Jm = p.J_star_kgm2, p.J_motor_star_kgm2
     tau = 2 * math.pi
@@ -176,5 +269,15 @@ def belt_modes(p: AxisParameters) -> dict[str, float]:
 
 
 def open_loop_transmissibility(p: AxisParameters) -> ct.TransferFunction:
-    """a_top / a_b with the motor torque-free (drive disabled)."""
+    """The open-loop transmissibility a_top / a_b with the motor torque-free (drive disabled).
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+
+    Returns
+    -------
+    control.TransferFunction
+    """
     return ct.tf(base_excited_plant(p)[0, 1])

@@ -34,11 +34,13 @@ is sized with the adiabatic exponent, for the vibration the axis isolates.
 (B1)-(B3) number this module's equations; the chapter "The platform and its
 axis model" derives them as axis-balance and axis-pneumatic-stiffness.
 
-Choices (stated in the chapter): two cylinders of 32 mm bore (an ISO 15552
-size), one on each side of the z screw so that the balance puts no moment on
-the guides, sharing one tank; a dead length of 10 mm of gas column below each
-piston at the bottom of the stroke (end cap, port, fittings).  Several
-cylinders on one tank act as one of their summed area.
+The book's choices (stated in the chapter, kept with the platform's parameter
+set in :mod:`rigtools.rigs.platform`, which passes them to :func:`design_balance`):
+two cylinders of 32 mm bore (an ISO 15552 size), one on each side of the z
+screw so that the balance puts no moment on the guides, sharing one tank; a
+dead length of 10 mm of gas column below each piston at the bottom of the
+stroke (end cap, port, fittings).  Several cylinders on one tank act as one of
+their summed area.
 """
 from __future__ import annotations
 
@@ -47,19 +49,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigtools.rigs.platform import BALANCE_BORE_M, BALANCE_CYLINDERS, BALANCE_DEAD_LENGTH_M, GRAVITY
 from rigtools.physics.axis import AxisParameters
 
-__all__ = ["ATMOSPHERIC_PRESSURE_PA", "ADIABATIC_EXPONENT", "ISOTHERMAL_EXPONENT", "BORE_M",
-           "CYLINDERS", "DEAD_LENGTH_M", "PneumaticBalance", "balance_pressure_Pa",
-           "polytropic_stiffness_N_per_m", "design_balance"]
+__all__ = ["GRAVITY", "ATMOSPHERIC_PRESSURE_PA", "ADIABATIC_EXPONENT", "ISOTHERMAL_EXPONENT",
+           "PneumaticBalance", "balance_pressure_Pa", "polytropic_stiffness_N_per_m", "design_balance"]
 
+#: Standard gravity [m/s^2], as the book rounds it.
+GRAVITY = 9.81
+#: Standard atmospheric pressure [Pa].
 ATMOSPHERIC_PRESSURE_PA = 101_325.0
 ADIABATIC_EXPONENT = 1.4    # air, fast cycles: no heat exchanged
 ISOTHERMAL_EXPONENT = 1.0   # slow moves: the walls keep the temperature
-BORE_M = BALANCE_BORE_M     # the book's choice, see the module docstring (kept in parameters.py)
-CYLINDERS = BALANCE_CYLINDERS
-DEAD_LENGTH_M = BALANCE_DEAD_LENGTH_M
 
 
 def _positive(value, name: str, caller: str) -> float:
@@ -70,7 +70,24 @@ def _positive(value, name: str, caller: str) -> float:
 
 def balance_pressure_Pa(mass_kg: float, area_m2: float, p_atm_Pa: float = ATMOSPHERIC_PRESSURE_PA,
                         g: float = GRAVITY) -> float:
-    """The absolute pressure that holds ``mass_kg`` on pistons of total area ``area_m2``, (B1)."""
+    """The absolute pressure that holds ``mass_kg`` on pistons of total area ``area_m2``, (B1).
+
+    Parameters
+    ----------
+    mass_kg : float
+        The balanced mass.
+    area_m2 : float
+        The summed piston area.
+    p_atm_Pa : float
+        The atmospheric pressure on the pistons' other side.
+    g : float
+        Gravity [m/s^2].
+
+    Returns
+    -------
+    float
+        ``p_atm + M g / A`` [Pa].
+    """
     caller = "balance_pressure_Pa"
     m = _positive(mass_kg, "mass_kg", caller)
     a = _positive(area_m2, "area_m2", caller)
@@ -79,8 +96,24 @@ def balance_pressure_Pa(mass_kg: float, area_m2: float, p_atm_Pa: float = ATMOSP
 
 def polytropic_stiffness_N_per_m(p_abs_Pa: float, area_m2: float, volume_m3: float,
                                  n: float = ADIABATIC_EXPONENT) -> float:
-    """k = n p A^2 / V of a gas volume ``volume_m3`` at absolute pressure ``p_abs_Pa`` under a
-    piston of area ``area_m2``, (B3)."""
+    """k = n p A^2 / V of a gas volume under a piston, (B3).
+
+    Parameters
+    ----------
+    p_abs_Pa : float
+        Absolute pressure of the gas.
+    area_m2 : float
+        Piston area.
+    volume_m3 : float
+        Gas volume.
+    n : float
+        Polytropic exponent, in [1, 5/3].
+
+    Returns
+    -------
+    float
+        The stiffness [N/m].
+    """
     caller = "polytropic_stiffness_N_per_m"
     p = _positive(p_abs_Pa, "p_abs_Pa", caller)
     a = _positive(area_m2, "area_m2", caller)
@@ -95,14 +128,22 @@ def polytropic_stiffness_N_per_m(p_abs_Pa: float, area_m2: float, volume_m3: flo
 class PneumaticBalance:
     """Cylinders on a tank holding ``mass_kg`` at mid-stroke, (B1)-(B3).
 
-    Attributes
+    Parameters
     ----------
-    mass_kg : the balanced moving mass.
-    area_m2 : the summed piston area A.
-    gas_volume_m3 : the gas volume V at mid-stroke (tank, lines and cylinders).
-    cylinder_volume_m3 : the cylinders' share of V at mid-stroke.
-    stroke_m : the travel either side of mid-stroke.
-    n : the polytropic exponent the stiffness is quoted for.
+    mass_kg : float
+        The balanced moving mass.
+    area_m2 : float
+        The summed piston area A.
+    gas_volume_m3 : float
+        The gas volume V at mid-stroke (tank, lines and cylinders).
+    cylinder_volume_m3 : float
+        The cylinders' share of V at mid-stroke.
+    stroke_m : float
+        The travel either side of mid-stroke.
+    n : float
+        The polytropic exponent the stiffness is quoted for.
+    p_atm_Pa : float
+        The atmospheric pressure.
     """
 
     mass_kg: float
@@ -169,14 +210,32 @@ class PneumaticBalance:
         return self.force_N(x_m, n) - self.weight_N
 
 
-def design_balance(p: AxisParameters, bore_m: float = BORE_M, cylinders: int = CYLINDERS,
-                   dead_length_m: float = DEAD_LENGTH_M, n: float = ADIABATIC_EXPONENT,
-                   p_atm_Pa: float = ATMOSPHERIC_PRESSURE_PA) -> PneumaticBalance:
-    """Size the balance of axis ``p``: pressure by (B1), gas volume by (B3) solved for V,
-    ``V = n p A^2 / k`` with ``k = p.balance_stiffness_N_per_m``.
+def design_balance(p: AxisParameters, bore_m: float, cylinders: int, dead_length_m: float,
+                   n: float = ADIABATIC_EXPONENT, p_atm_Pa: float = ATMOSPHERIC_PRESSURE_PA) -> PneumaticBalance:
+    """Size the balance of axis ``p``: pressure by (B1), gas volume by (B3) solved for V.
 
-    Refuses an axis without a balance, and a stiffness the cylinders' own gas column
-    cannot reach (a tank of negative volume).
+    ``V = n p A^2 / k`` with ``k = p.balance_stiffness_N_per_m``.  Refuses an axis without a
+    balance, and a stiffness the cylinders' own gas column cannot reach (a tank of negative
+    volume).  The platform's own balance is :func:`rigtools.rigs.platform.balance`.
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis (its moving mass, stroke and balance stiffness).
+    bore_m : float
+        The cylinders' bore.
+    cylinders : int
+        How many cylinders share the tank.
+    dead_length_m : float
+        The gas column below each piston at the bottom of the stroke.
+    n : float
+        The polytropic exponent the tank is sized with.
+    p_atm_Pa : float
+        The atmospheric pressure.
+
+    Returns
+    -------
+    PneumaticBalance
     """
     caller = "design_balance"
     k = p.balance_stiffness_N_per_m

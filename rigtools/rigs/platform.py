@@ -41,16 +41,12 @@ Choices (Part II, Chapter "The platform and its axis model"):
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, replace
-
 from rigtools.physics.axis import AxisParameters
-from rigtools.physics.friction import Friction
+from rigtools.physics.pneumatic import ADIABATIC_EXPONENT, GRAVITY, PneumaticBalance, design_balance
 
-__all__ = ["Friction", "LIMITS", "AXES", "axis", "parameter_table",
-           "SAMPLE_RATE_HZ", "GRAVITY", "ENCODER_COUNTS_PER_REV", "BALANCE_BORE_M", "BALANCE_CYLINDERS", "BALANCE_DEAD_LENGTH_M"]
+__all__ = ["LIMITS", "AXES", "axis", "balance", "parameter_table", "SAMPLE_RATE_HZ", "GRAVITY",
+           "ENCODER_COUNTS_PER_REV", "BALANCE_BORE_M", "BALANCE_CYLINDERS", "BALANCE_DEAD_LENGTH_M"]
 
-GRAVITY = 9.81
 SAMPLE_RATE_HZ = 1000.0
 #: The motor encoders: 10000 counts a revolution (2500 lines, x4), 2 um of travel a count.
 ENCODER_COUNTS_PER_REV = 10000
@@ -61,9 +57,6 @@ ENCODER_COUNTS_PER_REV = 10000
 BALANCE_BORE_M = 0.032
 BALANCE_CYLINDERS = 2
 BALANCE_DEAD_LENGTH_M = 0.010
-
-
-
 
 #: The paper's stated limits (Section VI), as printed and as the book reads them.
 LIMITS = {
@@ -85,15 +78,51 @@ AXES = {
 
 
 def axis(name: str) -> AxisParameters:
-    """The parameters of axis ``name`` ('x', 'y' or 'z')."""
+    """The parameters of one axis of the platform.
+
+    Parameters
+    ----------
+    name : str
+        ``'x'``, ``'y'`` or ``'z'``.
+
+    Returns
+    -------
+    AxisParameters
+    """
     try:
         return AXES[name]
     except KeyError:
         raise ValueError(f"axis: unknown axis {name!r}; the platform has 'x', 'y' and 'z'") from None
 
 
+def balance(name: str = "z", n: float = ADIABATIC_EXPONENT) -> PneumaticBalance:
+    """The pneumatic gravity balance of axis ``name``, sized with the book's cylinders.
+
+    :func:`rigtools.physics.pneumatic.design_balance` with ``BALANCE_BORE_M``,
+    ``BALANCE_CYLINDERS`` and ``BALANCE_DEAD_LENGTH_M``.
+
+    Parameters
+    ----------
+    name : str
+        The axis (only ``'z'`` carries its weight on a balance).
+    n : float
+        The polytropic exponent the tank is sized with.
+
+    Returns
+    -------
+    PneumaticBalance
+    """
+    return design_balance(axis(name), BALANCE_BORE_M, BALANCE_CYLINDERS, BALANCE_DEAD_LENGTH_M, n)
+
+
 def parameter_table() -> list[tuple[str, str, str, str]]:
-    """(quantity, x, y, z) rows with units, rounded for printing."""
+    """The platform's parameter set as printable rows.
+
+    Returns
+    -------
+    list of tuple of str
+        ``(quantity with unit, x, y, z)`` rows, rounded for printing.
+    """
     rows = []
 
     def row(label, fn, fmt):

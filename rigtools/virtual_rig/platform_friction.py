@@ -4,13 +4,15 @@ What is simulated (none of it is the book's friction model, which is a static cu
 
 * the axis: the two-inertia model of eq. (8) (:func:`rigtools.physics.axis.matrices`,
   motor and screw coupled by the belt), stepped exactly over 0.25 ms (zero-order hold,
-  :func:`scipy.linalg.expm`), every run of a test in parallel;
+  :func:`scipy.signal.cont2discrete`), every run of a test in parallel;
 * friction at the screw: the direction-dependent Stribeck law of the axis
-  (:class:`rigtools.rigs.platform.Friction`, or one given), times a factor that
+  (:class:`rigtools.physics.friction.Friction`, :func:`~rigtools.physics.friction.stribeck_level`,
+  or one given), times a factor that
   grows along the stroke away from the point where guides and screw are in line
   (:class:`Misalignment`, a V shape the book's models do not have), times a random
-  run-to-run factor (temperature, lubricant film); at rest a Karnopp stick-slip rule:
-  the screw sticks while the torque that would hold it is within the static level;
+  run-to-run factor (temperature, lubricant film); at rest a Karnopp stick-slip rule
+  (:func:`rigtools.physics.friction.stick_rule`): the screw sticks while the torque that
+  would hold it is within the static level;
 * the motor: cogging (6 and 12 periods per revolution) and a torque ripple
   proportional to the torque; the drive reports its measured current as a torque, with
   noise, an optional offset and 12-bit quantisation over the torque limit;
@@ -32,15 +34,14 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.linalg import expm
+from scipy.signal import cont2discrete
 
-from rigtools.physics.axis import matrices
-from rigtools.rigs.platform import ENCODER_COUNTS_PER_REV, SAMPLE_RATE_HZ, axis
-from rigtools.physics.friction import Friction
-from rigtools.physics.axis import AxisParameters
+from rigtools.physics.axis import AxisParameters, matrices
+from rigtools.physics.friction import Friction, stick_rule, stribeck_level
 from rigtools.records import Record, make_record
+from rigtools.rigs.platform import ENCODER_COUNTS_PER_REV, SAMPLE_RATE_HZ, axis
 
-__all__ = ["ENCODER_COUNTS_PER_REV", "DEFAULT_SPEEDS", "Misalignment", "BreakawayRun", "ConstantVelocityRuns",
+__all__ = ["DEFAULT_SPEEDS", "Misalignment", "BreakawayRun", "ConstantVelocityRuns",
            "FrictionTestRig", "FRICTION_X_RIG", "FRICTION_CLEAN_RIG", "FRICTION_OFFSET_RIG"]
 
 TAU = 2 * math.pi
@@ -54,19 +55,53 @@ _RIPPLE_PERIOD_RAD = TAU / 6          # the longest period of cogging and ripple
 
 @dataclass(frozen=True)
 class Misalignment:
-    """Guides and screw out of line: the friction grows along the stroke away from ``aligned_at_m``,
-    where they cross, by ``gain`` per stroke (``factor = 1 + gain |x - x_a| / stroke``)."""
+    """Guides and screw out of line: the friction grows along the stroke away from where they cross.
+
+    ``factor = 1 + gain |x - x_a| / stroke``.
+
+    Parameters
+    ----------
+    aligned_at_m : float
+        Where guides and screw are in line, x_a [m].
+    gain : float
+        The friction's rise per stroke away from there.
+    """
 
     aligned_at_m: float = -0.03
     gain: float = 0.08
 
     def factor(self, x_m, stroke_m: float):
+        """The factor on the friction at positions ``x_m``.
+
+        Parameters
+        ----------
+        x_m : array_like
+            Positions [m].
+        stroke_m : float
+            The stroke either side of the centre [m].
+
+        Returns
+        -------
+        ndarray
+        """
         return 1.0 + self.gain * np.abs(np.asarray(x_m, dtype=float) - self.aligned_at_m) / stroke_m
 
 
 @dataclass(frozen=True)
 class BreakawayRun:
-    """One breakaway test: what the rig records, and the truth for the tests of the book."""
+    """One breakaway test: what the rig records, and the truth for the tests of the book.
+
+    Parameters
+    ----------
+    time_s, torque_Nm, motor_angle_rad : ndarray
+        The samples: time, the drive's torque reading, the encoder in rad.
+    position_m : float
+        Where on the stroke.
+    direction : int
+        +1 or -1.
+    static_Nm : float
+        The static level of this run (the truth).
+    """
 
     time_s: np.ndarray
     torque_Nm: np.ndarray          # the drive's torque reading
@@ -81,7 +116,21 @@ class ConstantVelocityRuns:
     """Per run: set speed, mean encoder speed and mean torque reading over the window, the
     window's span along the stroke, and (truths the rig knows, a laboratory would not) the run's
     friction factor, whether the screw stuck during the window and the rms of the screw's speed
-    over it relative to the set speed."""
+    over it relative to the set speed.
+
+    Parameters
+    ----------
+    set_speed, v, T : ndarray
+        Set speed, mean encoder speed [rad/s] and mean torque reading [N m] of each run.
+    window_m : ndarray
+        (runs, 2): the window's start and end position.
+    run_factor : ndarray
+        The run's friction factor.
+    stick_slip : ndarray
+        Whether the screw stuck during the window.
+    screw_speed_spread : ndarray
+        The rms deviation of the screw's speed over the set speed.
+    """
 
     set_speed: np.ndarray
     v: np.ndarray
@@ -94,7 +143,31 @@ class ConstantVelocityRuns:
 
 @dataclass(frozen=True)
 class FrictionTestRig:
-    """A platform axis set up for friction tests (see the module docstring)."""
+    """A platform axis set up for friction tests (see the module docstring).
+
+    Parameters
+    ----------
+    axis : AxisParameters
+        The axis.
+    friction : Friction or None
+        The friction law (None: the axis's own).
+    delta : float
+        Its Stribeck exponent.
+    misalignment : Misalignment
+        The friction's rise along the stroke.
+    torque_offset_Nm, torque_noise_Nm : float
+        The torque reading's offset and noise.
+    cogging_Nm, ripple_fraction : float
+        The motor's cogging torque and torque ripple.
+    run_to_run : float
+        The friction's relative scatter from run to run.
+    speed_bandwidth_Hz, acceleration_rad_per_s2 : float
+        The speed loop's bandwidth and the ramp's acceleration.
+    settle_s, settle_rad, window_s : float
+        Settling time and angle before the window, and the window's length.
+    seed : int
+        The seed of the rig's noise.
+    """
 
     axis: AxisParameters = field(default_factory=lambda: axis("x"))
     friction: Friction | None = None        # None: the axis's own
@@ -113,10 +186,22 @@ class FrictionTestRig:
     seed: int = 0
 
     def with_(self, **changes) -> "FrictionTestRig":
+        """A copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            Field names and their new values.
+
+        Returns
+        -------
+        FrictionTestRig
+        """
         return replace(self, **changes)
 
     @property
     def friction_law(self) -> Friction:
+        """The friction the rig simulates."""
         return self.axis.friction if self.friction is None else self.friction
 
     # -- the plant --------------------------------------------------------------------
@@ -129,14 +214,11 @@ class FrictionTestRig:
         A = np.block([[-Mi @ C, -Mi @ K], [np.eye(2), np.zeros((2, 2))]])
         B = np.zeros((4, 2))
         B[:2] = Mi @ np.array([[0.0, 1.0], [1.0, 0.0]])   # inputs [T_m, T_d]: T_m on the motor
-        big = np.zeros((6, 6))
-        big[:4, :4] = A * h
-        big[:4, 4:] = B * h
-        E = expm(big)
-        return E[:4, :4], E[:4, 4], E[:4, 5]
+        Phi, G, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 2))), h, method="zoh")
+        return Phi, G[:, 0], G[:, 1]
 
     def _sliding(self, w, tc, ts, c, vs):
-        return np.sign(w) * (tc + (ts - tc) * np.exp(-(np.abs(w) / vs) ** self.delta)) + c * w
+        return np.sign(w) * stribeck_level(w, tc, ts, vs, self.delta) + c * w
 
     def _simulate(self, n_ticks, x0_m, run_factor, command, rng):
         """Step every run for ``n_ticks`` controller samples; ``command(k, theta_enc)`` gives the
@@ -191,9 +273,10 @@ class FrictionTestRig:
                 ts_lim = level * np.where(toward > 0, tsp, tsn)
                 reverses = ~stuck & ((Xf[:, 0] + g * td) * w < 0)
                 check = stuck | reverses
-                holds = check & (np.abs(need) <= ts_lim)
-                breaks = stuck & ~holds
-                td = np.where(holds, need, np.where(breaks, -np.sign(Xf[:, 0]) * ts_lim, td))
+                can_hold, held = stick_rule(need, ts_lim)
+                holds = check & can_hold
+                # held, or breaking away from rest against the static level; else sliding
+                td = np.where(holds | (stuck & ~can_hold), held, td)
                 stuck = holds
                 X = Xf + np.outer(td, Gd)
                 X[stuck, 0] = 0.0
