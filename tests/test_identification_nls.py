@@ -5,7 +5,7 @@ import pytest
 from scipy.optimize import least_squares
 
 from rigtools.identification import linear_regression
-from rigtools.identification.nls import fit_curve, gauss_newton, levenberg_marquardt, numerical_jacobian
+from rigtools.identification.nls import curve_fit_at, fit_curve, gauss_newton, levenberg_marquardt, numerical_jacobian
 from rigtools.physics.mount import transmissibility_db
 
 
@@ -150,3 +150,19 @@ def test_fit_curve_names_the_parameters_it_cannot_identify():
         fit_curve(lambda x, u: x[0] * x[1] * u, t, y, [1.0, 1.0], names=("a", "b"))
     with pytest.raises(ValueError, match="cannot identify c"):
         fit_curve(lambda x, u: x[0] * u + x[1] + 0 * x[2], t, y, [1.0, 1.0, 0.0], names=("a", "b", "c"))
+
+
+def test_curve_fit_at_the_estimate_is_the_curve_fit():
+    f = np.geomspace(3.0, 25.0, 30)
+    rng = np.random.default_rng(4)
+    y = transmissibility_db(f, 8.0, 0.05) + 0.2 * rng.standard_normal(f.size)
+    model = lambda th, u: transmissibility_db(u, th[0], th[1])  # noqa: E731
+    w = np.linspace(1.0, 2.0, f.size)
+    fit = fit_curve(model, f, y, [7.0, 0.08], names=("fn_Hz", "zeta"), weights=w, xtol=1e-14, ftol=1e-14)
+    at = curve_fit_at(model, f, y, fit.x, names=("fn_Hz", "zeta"), weights=w)
+    np.testing.assert_array_equal(at.x, fit.x)
+    np.testing.assert_allclose(at.residual, fit.residual, rtol=1e-12, atol=1e-14)
+    assert at.cost == pytest.approx(fit.cost, rel=1e-12) and at.fit_percent == pytest.approx(fit.fit_percent)
+    np.testing.assert_allclose(at.covariance, fit.covariance, rtol=1e-4)
+    with pytest.raises(ValueError, match="cannot identify 2 parameters"):
+        curve_fit_at(model, f[:2], y[:2], fit.x)

@@ -1,20 +1,18 @@
-"""The mount model (transmissibility, describing function, harmonic balance, second mode), the
-virtual mount, and the refusals of the ``mount`` kind."""
+"""The mount's physics (rigtools.physics.mount): transmissibility (M2) against closed forms and
+python-control, the describing function and harmonic balance (M3) against closed forms and the
+two-mass matrices, the stick rule, and the smooth law the virtual mount integrates."""
 import control as ct
 import numpy as np
 import pytest
 
-from rigtools.diagnosis import NotIdentifiable
-from rigtools.diagnosis.kinds.mount import Mount, level_groups, measured_peaks
-from rigtools.physics.mount import BOOK_MOUNT, LinearMount, RollDamperMount, backbone_frequency, dynamic_mass_ratio, equivalent_damping_ratio, harmonic_balance, stick_level, transmissibility
-from rigtools.identification.mount import fit_linear_mount
-from rigtools.records import make_record
-from rigtools.virtual_rig.mount import VirtualMount, book_frequencies
+from rigtools.physics.mount import (LinearMount, RollDamperMount, backbone_frequency, dynamic_mass_ratio,
+                                    equivalent_damping_ratio, harmonic_balance, restoring_acceleration,
+                                    second_mode_acceleration, smooth_friction, stick_level, transmissibility,
+                                    transmissibility_db)
+from rigtools.rigs.mount import BOOK_MOUNT
 
 F = np.geomspace(2.0, 40.0, 57)
 
-
-# -- the linear mount (M2) -------------------------------------------------------------
 
 @pytest.mark.parametrize("zeta", [0.02, 0.1, 0.5])
 def test_transmissibility_closed_forms(zeta):
@@ -44,8 +42,6 @@ def test_mount_properties():
     with pytest.raises(ValueError, match="mu_m_per_s2"):
         RollDamperMount(mu_m_per_s2=-0.1)
 
-
-# -- harmonic balance (M3) ---------------------------------------------------------------
 
 def test_harmonic_balance_without_nonlinearity_is_linear():
     for base in (0.1, 1.0, 10.0):
@@ -154,180 +150,36 @@ def test_harmonic_balance_refuses_bad_input():
         dynamic_mass_ratio(F, 15.0, 1.5, 0.03)
 
 
-# -- the virtual mount --------------------------------------------------------------------
-
-def test_virtual_linear_mount_matches_the_closed_form():
-    rec = VirtualMount(fn_Hz=8.0, zeta=0.08, seed=3).stepped_sine(levels_m_per_s2=(1.0,))
-    t_db = 20 * np.log10(rec["top"] / rec["base"])
-    np.testing.assert_allclose(t_db, 20 * np.log10(transmissibility(rec["f"], 8.0, 0.08)), atol=0.08)
-    np.testing.assert_allclose(rec["f"], book_frequencies(), atol=2e-3)
-    assert rec.metadata["levels_m_per_s2"] == "1"
-    np.testing.assert_allclose(rec["base"], 1.0, rtol=0.12)  # 3 % level scatter
-
-
-def test_virtual_roll_damper_transmits_more_at_high_level_and_sticks_at_low():
-    rig = VirtualMount(fn_Hz=8.0, zeta=0.03, mu_m_per_s2=0.5, seed=4)
-    rows = rig.amplitudes([8.0, 8.0], [0.3, 3.0])
-    t = rows[:, 2] / rows[:, 1]
-    assert t[0] == pytest.approx(1.0, abs=0.03)  # below mu the payload rides with the base
-    assert t[1] > 4.0
+def test_the_stick_rule_of_the_describing_function():
+    # the mount sticks exactly where the base's demand at the fundamental, |D| A, is within 4 mu / pi
+    mu = 0.5
+    a = np.array([0.5, 0.63, 0.64, 1.0])  # 4 mu / pi = 0.6366
+    hb = harmonic_balance(8.0, a, 8.0, 0.05, mu_m_per_s2=mu)
+    np.testing.assert_array_equal(hb.stuck, [True, True, False, False])
+    np.testing.assert_array_equal(hb.relative_m[:2], 0.0)
+    # the same with a stiffening spring: the branch of the companion matrix agrees
+    hb3 = harmonic_balance(8.0, a, 8.0, 0.05, mu_m_per_s2=mu, k3_per_m2s2=1e7)
+    np.testing.assert_array_equal(hb3.stuck, hb.stuck)
 
 
-def test_virtual_mount_refuses_bad_set_points():
-    with pytest.raises(ValueError, match="positive"):
-        VirtualMount().runs([5.0], [-1.0])
-    with pytest.raises(ValueError, match="below"):
-        VirtualMount().runs([400.0], [1.0])
-    with pytest.raises(ValueError, match="second_mode"):
-        VirtualMount(second_mode=(15.0, 1.5, 0.03))
+def test_the_smooth_law_the_virtual_mount_integrates():
+    # mu tanh(v / v_s): Coulomb's mu sign(v) away from rest, a steep viscous slope mu / v_s through it
+    assert smooth_friction(1.0, 0.4, 5e-4) == pytest.approx(0.4, rel=1e-12)
+    assert smooth_friction(-1.0, 0.4, 5e-4) == pytest.approx(-0.4, rel=1e-12)
+    assert smooth_friction(1e-8, 0.4, 5e-4) == pytest.approx(0.4 * 1e-8 / 5e-4, rel=1e-6)
+    wn = 2 * np.pi * 8.0
+    z, v = 1e-3, 0.02
+    assert restoring_acceleration(z, v, 8.0, 0.05, k3_per_m2s2=2e7, mu_m_per_s2=0.4) == pytest.approx(
+        wn**2 * z + 2 * 0.05 * wn * v + 2e7 * z**3 + 0.4 * np.tanh(v / 5e-4), rel=1e-14)
+    assert restoring_acceleration(z, v, 8.0, 0.05) == pytest.approx(wn**2 * z + 2 * 0.05 * wn * v, rel=1e-14)
+    w2 = 2 * np.pi * 17.0
+    assert second_mode_acceleration(z, v, 17.0, 0.04) == pytest.approx(w2**2 * z + 2 * 0.04 * w2 * v, rel=1e-14)
 
 
-# -- the kind's refusals --------------------------------------------------------------------
-
-def _record(f, base, top):
-    return make_record("mount", {"f [Hz]": f, "base [m/s^2]": base, "top [m/s^2]": top})
-
-
-def test_kind_refuses_a_single_frequency():
-    f = np.full(10, 8.0)
-    with pytest.raises(NotIdentifiable, match="single frequency cannot identify fn_Hz and zeta"):
-        Mount().prepare(_record(f, np.ones(10), 3 * np.ones(10)))
-
-
-def test_kind_refuses_a_narrow_band():
-    f = np.linspace(7.5, 9.0, 12)
-    with pytest.raises(NotIdentifiable, match="too narrow"):
-        Mount().prepare(_record(f, np.ones(12), transmissibility(f, 8.0, 0.05)))
-
-
-def test_kind_refuses_a_band_beside_the_resonance():
-    f = np.linspace(20.0, 40.0, 12)
-    with pytest.raises(NotIdentifiable, match="cannot identify fn_Hz and zeta"):
-        Mount().prepare(_record(f, np.ones(12), transmissibility(f, 4.0, 0.05)))
-
-
-def test_kind_refuses_a_mount_that_did_not_move():
-    f = np.linspace(3.0, 25.0, 12)
-    with pytest.raises(NotIdentifiable, match="did not move"):
-        Mount().prepare(_record(f, np.ones(12), np.ones(12) * 1.001))
-
-
-def test_kind_refuses_zero_amplitudes():
-    f = np.linspace(3.0, 25.0, 12)
-    top = transmissibility(f, 8.0, 0.05)
-    top[4] = 0.0
-    with pytest.raises(NotIdentifiable, match="row 5"):
-        Mount().prepare(_record(f, np.ones(12), top))
-
-
-def test_kind_refuses_clipped_readings():
-    f = np.linspace(3.0, 25.0, 12)
-    top = 10.0 * transmissibility(f, 8.0, 0.05)  # 40 m/s^2 near resonance: beyond +-4 g
-    with pytest.raises(NotIdentifiable, match="range"):
-        Mount().prepare(_record(f, 10.0 * np.ones(12), top))
-
-
-def test_virtual_mount_leaves_out_clipped_runs():
-    rec = VirtualMount(fn_Hz=8.0, zeta=0.03, seed=2).stepped_sine([4.0, 6.0, 7.0, 7.5, 8.0, 8.5, 9.0, 10.0, 12.0],
-                                                                 (0.5, 3.0))
-    assert len(rec) == 17 and "1 run(s)" in rec.metadata["left_out"]  # the one at 8 Hz, 3 m/s^2
-    assert rec["top"].max() < 4 * 9.80665
-
-
-def test_kind_says_one_level_cannot_separate_friction():
-    f = np.linspace(3.0, 25.0, 12)
-    data = Mount().prepare(_record(f, np.ones(12), transmissibility(f, 8.0, 0.05)))
-    reason = Mount().not_identifiable("friction-damping", data)
-    assert reason and "base levels" in reason
-    assert Mount().not_identifiable("second-mode", data) is None
-
-
-def test_catalogue_ids_and_parameters():
-    kind = Mount()
-    assert kind.name == "mount" and kind.nominal_parameters == ("fn_Hz", "zeta")
-    assert {c: info.parameters[0] for c, info in kind.causes.items()} == {
-        "friction-damping": "mu_m_per_s2", "stiffening-spring": "k3_per_m2s2", "second-mode": "f2_Hz"}
-
-
-def test_level_groups_and_peaks():
-    base = np.array([0.49, 0.51, 1.02, 0.98, 2.1, 1.95])
-    np.testing.assert_array_equal(level_groups(base), [0, 0, 1, 1, 2, 2])
-    data = {"base": base, "f": np.array([7, 8, 7, 8, 8, 9.0]), "y": np.array([1, 2, 5, 3, 4, 9.0])}
-    assert measured_peaks(data) == [(0.5, 8.0, 2.0), (1.0, 7.0, 5.0), (2.025, 9.0, 9.0)]
-
-
-def test_nominal_fit_recovers_a_linear_mount():
-    f = book_frequencies()
-    rng = np.random.default_rng(5)
-    top = transmissibility(f, 8.3, 0.07) * (1 + 0.002 * rng.standard_normal(f.size))
-    kind = Mount()
-    data = kind.prepare(_record(f, np.ones(f.size), top))
-    model = kind.fit((), data)
-    assert model.parameters["fn_Hz"] == pytest.approx(8.3, rel=1e-3)
-    assert model.parameters["zeta"] == pytest.approx(0.07, rel=0.02)
-
-
-def test_fit_linear_mount_recovers_noise_free_parameters_exactly():
-    f = book_frequencies()
-    fit = fit_linear_mount(f, np.ones(f.size), transmissibility(f, 8.0, 0.05))
-    np.testing.assert_allclose(fit.x, [8.0, 0.05], rtol=1e-7)
-    assert fit.fit_percent == pytest.approx(100.0, abs=1e-6)
-
-
-def test_fit_linear_mount_refuses_what_it_cannot_identify():
-    f = book_frequencies()
-    with pytest.raises(ValueError, match="did not move"):
-        fit_linear_mount(f, np.ones(f.size), np.ones(f.size))
-    with pytest.raises(ValueError, match="single frequency"):
-        fit_linear_mount(np.full(9, 8.0), np.ones(9), np.ones(9))
-    with pytest.raises(ValueError, match="too narrow"):
-        fit_linear_mount(np.linspace(7, 9, 9), np.ones(9), transmissibility(np.linspace(7, 9, 9), 8.0, 0.05))
-    with pytest.raises(ValueError, match="positive"):
-        fit_linear_mount(f, -np.ones(f.size), np.ones(f.size))
-    with pytest.raises(ValueError, match="non-finite"):
-        fit_linear_mount(f, np.full(f.size, np.nan), np.ones(f.size))
-
-
-# -- the chapter's figures -------------------------------------------------------------------
-
-@pytest.fixture
-def agg():
-    import matplotlib
-    import matplotlib.pyplot as plt
-
-    backend = matplotlib.get_backend()
-    plt.switch_backend("Agg")
-    yield plt
-    plt.close("all")
-    plt.switch_backend(backend)
-
-
-def _units(ax):
-    return "[" in ax.get_xlabel() and "]" in ax.get_xlabel() and "[" in ax.get_ylabel()
-
-
-def test_figures_draw_what_they_document(agg):
-    from rigtools.figures.mount import plot_mount_diagnosis, plot_nls_paths, plot_record_levels, plot_roll_damper, plot_transmissibility_family
-    from rigtools.diagnosis import diagnose
-
-    h = plot_transmissibility_family(8.0, zetas=(0.05, 0.2))
-    assert len(h.lines) == 3 and _units(h.ax)
-    peak = h.lines[0].get_ydata().max()
-    assert peak == pytest.approx(20 * np.log10(np.sqrt(1 + 4 * 0.05**2) / 0.1), abs=0.05)
-
-    h = plot_roll_damper(8.0, 0.05, 0.4, levels=(0.25, 2.0))
-    assert len(h.lines) == 3 and _units(h.ax)
-    np.testing.assert_allclose(h.lines[0].get_ydata(), 0.0)  # stuck at 0.25 m/s^2
-
-    rec = VirtualMount(fn_Hz=8.0, zeta=0.03, mu_m_per_s2=0.3, seed=1).stepped_sine(
-        np.geomspace(4.0, 20.0, 12), (0.5, 2.0))
-    h = plot_record_levels(rec, models=lambda f, a: 0 * f)
-    assert len(h.lines) == 4 and _units(h.ax)
-
-    result = diagnose(rec)
-    h = plot_mount_diagnosis(result)
-    assert len(h.axes) == 2 and len(h.lines) == 2 * (2 + bool(result.findings))
-
-    h = plot_nls_paths(lambda a, b: (a - 8) ** 2 + (b - 0.05) ** 2, {"a": [[16, 0.01], [8, 0.05]]},
-                       notes={"a": "here"})
-    assert len(h.lines) == 1 and len(h.texts) == 1 and _units(h.ax)
+def test_transmissibility_db_and_the_damping_of_friction_closed_forms():
+    assert transmissibility_db(8.0, 8.0, 0.05) == pytest.approx(20 * np.log10(np.sqrt(1.01) / 0.1), rel=1e-12)
+    # zeta_eq = zeta + 4 mu / (pi w Z) / (2 w_n); at resonance with Z = 1 mm, mu = 0.4: 0.05 + 0.0322
+    wn = 2 * np.pi * 8.0
+    assert equivalent_damping_ratio(8.0, 1e-3, 8.0, 0.05, 0.4) == pytest.approx(
+        0.05 + 1.6 / (np.pi * wn * 1e-3) / (2 * wn), rel=1e-12)
+    assert backbone_frequency(0.0, 8.0, 2e7) == 8.0

@@ -17,7 +17,9 @@ These two are teaching implementations that record their iterates.  In
 practice the book fits through :func:`fit_curve`, the curve fit of Section
 4.6.1, ``g_l(x) = y_l - gamma_l(x, u_l)`` (4.88), solved by
 ``scipy.optimize.least_squares``, with the parameter covariance
-``sigma^2 (J^T J)^-1`` at the solution.
+``sigma^2 (J^T J)^-1`` at the solution; a bounded search from several starts
+goes through :func:`rigtools.identification.search.multistart_least_squares`,
+and :func:`curve_fit_at` gives the same summary at the point it found.
 """
 from __future__ import annotations
 
@@ -36,7 +38,14 @@ __all__ = [
     "gauss_newton",
     "levenberg_marquardt",
     "fit_curve",
+    "curve_fit_at",
 ]
+
+#: Relative tolerance of the rank test of the column-normalised Jacobian (above the error of a
+#: finite-difference Jacobian).
+_RANK_RTOL = 1e-6
+#: A parameter takes part in a direction the data do not see if its share exceeds this fraction.
+_NULL_SHARE = 0.1
 
 
 @dataclass(frozen=True)
@@ -45,14 +54,22 @@ class NLSResult:
 
     Attributes
     ----------
-    x : the last iterate.
-    cost : ``g(x) = 1/2 ||G(x)||^2`` there (4.68).
-    iterations : number of steps taken.
-    converged : True if a tolerance was met (not the iteration limit or a failure).
-    message : why the iteration stopped.
-    path : iterates ``x_0, x_1, ...``, shape (iterations + 1, n).
-    costs : ``g`` at each iterate.
-    damping : ``lambda_k`` of each step (Levenberg-Marquardt), else the step lengths ``t``.
+    x : ndarray
+        The last iterate.
+    cost : float
+        ``g(x) = 1/2 ||G(x)||^2`` there (4.68).
+    iterations : int
+        Number of steps taken.
+    converged : bool
+        True if a tolerance was met (not the iteration limit or a failure).
+    message : str
+        Why the iteration stopped.
+    path : ndarray
+        Iterates ``x_0, x_1, ...``, shape (iterations + 1, n).
+    costs : ndarray
+        ``g`` at each iterate.
+    damping : ndarray
+        ``lambda_k`` of each step (Levenberg-Marquardt), else the step lengths ``t``.
     """
 
     x: np.ndarray
@@ -71,15 +88,24 @@ class CurveFit:
 
     Attributes
     ----------
-    names : parameter names.
-    x : the estimate.
-    covariance : ``sigma^2 (J^T J)^-1`` at the estimate (weighted residuals).
-    sigma : rms of the weighted residual, ``sqrt(2 g / (m - n))``.
-    residual : ``y - gamma(x, u)`` (4.88), unweighted.
-    fit_percent : the fit (4.19) on the data fitted.
-    cost : ``1/2 ||G||^2`` of the weighted residual.
-    nfev : model evaluations.
-    jacobian : ``J`` of the weighted residual at the estimate.
+    names : tuple of str
+        Parameter names.
+    x : ndarray
+        The estimate.
+    covariance : ndarray
+        ``sigma^2 (J^T J)^-1`` at the estimate (weighted residuals).
+    sigma : float
+        Rms of the weighted residual, ``sqrt(2 g / (m - n))``.
+    residual : ndarray
+        ``y - gamma(x, u)`` (4.88), unweighted.
+    fit_percent : float
+        The fit (4.19) on the data fitted.
+    cost : float
+        ``1/2 ||G||^2`` of the weighted residual.
+    nfev : int
+        Model evaluations.
+    jacobian : ndarray
+        ``J`` of the weighted residual at the estimate.
     """
 
     names: tuple[str, ...]
@@ -94,16 +120,29 @@ class CurveFit:
 
     @property
     def std_errors(self) -> np.ndarray:
+        """Standard errors of the parameters, the root of the covariance's diagonal."""
         return np.sqrt(np.diag(self.covariance))
 
     def __getitem__(self, name: str) -> float:
         return float(self.x[self.names.index(name)])
 
     def std_error(self, name: str) -> float:
+        """The standard error of parameter ``name``.
+
+        Parameters
+        ----------
+        name : str
+            A parameter's name.
+
+        Returns
+        -------
+        float
+        """
         return float(self.std_errors[self.names.index(name)])
 
     @property
     def parameters(self) -> dict[str, float]:
+        """The estimate by name."""
         return {n: float(v) for n, v in zip(self.names, self.x)}
 
 
@@ -129,6 +168,20 @@ def numerical_jacobian(residual: Callable, x, step: float | None = None) -> np.n
     The step of parameter ``j`` is ``step * max(1, |x_j|)``, by default the cube
     root of the machine epsilon, the step that balances truncation and rounding
     for central differences.
+
+    Parameters
+    ----------
+    residual : callable
+        ``G(x)``, a vector of m values.
+    x : array_like
+        The point, n values.
+    step : float, optional
+        The relative step.
+
+    Returns
+    -------
+    ndarray
+        ``J``, shape (m, n).
     """
     x = _vector(x, "numerical_jacobian")
     h0 = np.cbrt(np.finfo(float).eps) if step is None else float(step)
@@ -166,11 +219,23 @@ def gauss_newton(residual: Callable, x0, jac: Callable | None = None, max_iterat
 
     Parameters
     ----------
-    residual : ``G(x)``, a vector of m residuals (4.67).
-    x0 : start.
-    jac : ``J(x)`` (m, n); numerical (central differences) if None, as the thesis does.
-    line_search : halve the step length ``t`` (4.74) until ``g`` falls (Armijo);
+    residual : callable
+        ``G(x)``, a vector of m residuals (4.67).
+    x0 : array_like
+        Start.
+    jac : callable, optional
+        ``J(x)`` (m, n); numerical (central differences) if None, as the thesis does.
+    max_iterations : int
+        The most steps.
+    xtol, ftol : float
+        Stop when the step, or the relative decrease of the cost, falls below these.
+    line_search : bool
+        Halve the step length ``t`` (4.74) until ``g`` falls (Armijo);
         with False the full step ``t = 1`` is always taken.
+
+    Returns
+    -------
+    NLSResult
 
     Notes
     -----
@@ -222,12 +287,23 @@ def levenberg_marquardt(residual: Callable, x0, jac: Callable | None = None, lam
 
     Parameters
     ----------
-    residual, x0, jac : as for :func:`gauss_newton`.
-    lambda0 : the first damping; by default ``max(|smallest eigenvalue of J^T J|,
+    residual, x0, jac
+        As for :func:`gauss_newton`.
+    lambda0 : float, optional
+        The first damping; by default ``max(|smallest eigenvalue of J^T J|,
         1e-3 max diag(J^T J))`` at ``x0``, i.e. above the smallest eigenvalue as the
         thesis proposes (Lundgren et al.), and not vanishing when that is zero.
-    scaling : ``"identity"`` for ``lambda I`` as in (4.83), or ``"marquardt"`` for
+    max_iterations : int
+        The most steps tried.
+    xtol, ftol, gtol : float
+        Stop when the step, the relative decrease of the cost or the gradient falls below these.
+    scaling : str
+        ``"identity"`` for ``lambda I`` as in (4.83), or ``"marquardt"`` for
         ``lambda diag(J^T J)``, which makes the step independent of parameter units.
+
+    Returns
+    -------
+    NLSResult
 
     Notes
     -----
@@ -299,15 +375,31 @@ def fit_curve(model: Callable, u, y, x0, names: Sequence[str] | None = None, bou
 
     Parameters
     ----------
-    model : ``gamma(x, u)``, returning one prediction per measurement.
-    u : the input data (4.87), passed to ``model`` unchanged (an array or a dict of arrays).
-    y : the measurements (4.86), 1-D.
-    x0 : start; ``names`` the parameters' names (they appear in the messages).
-    bounds : ``(lower, upper)`` as for ``scipy.optimize.least_squares``.
-    weights : optional positive weight of each measurement (1 / its standard deviation).
-    require_identifiable : refuse a solution at which ``J`` has not full column rank,
-        naming the parameters the data cannot identify.
-    **options : passed to ``scipy.optimize.least_squares`` (e.g. ``method``, ``loss``).
+    model : callable
+        ``gamma(x, u)``, returning one prediction per measurement.
+    u : array_like or dict
+        The input data (4.87), passed to ``model`` unchanged.
+    y : array_like
+        The measurements (4.86), 1-D.
+    x0 : array_like
+        Start.
+    names : sequence of str, optional
+        The parameters' names (they appear in the messages).
+    bounds : tuple, optional
+        ``(lower, upper)`` as for ``scipy.optimize.least_squares``.
+    weights : array_like, optional
+        Positive weight of each measurement (1 / its standard deviation).
+    x_scale : str or array_like
+        Passed to ``least_squares``.
+    require_identifiable : bool
+        Refuse a solution at which ``J`` has not full column rank, naming the parameters
+        the data cannot identify.
+    **options
+        Passed to ``scipy.optimize.least_squares`` (e.g. ``method``, ``loss``).
+
+    Returns
+    -------
+    CurveFit
 
     Raises
     ------
@@ -317,21 +409,7 @@ def fit_curve(model: Callable, u, y, x0, names: Sequence[str] | None = None, bou
     """
     caller = "fit_curve"
     x0 = _vector(x0, caller)
-    y = np.asarray(y, dtype=float)
-    if y.ndim != 1:
-        raise ValueError(f"{caller}: y must be one-dimensional, got shape {y.shape}")
-    if not np.all(np.isfinite(y)):
-        raise ValueError(f"{caller}: y holds {np.count_nonzero(~np.isfinite(y))} non-finite value(s)")
-    n = x0.size
-    names = tuple(names) if names is not None else tuple(f"x{i + 1}" for i in range(n))
-    if len(names) != n:
-        raise ValueError(f"{caller}: {len(names)} names for {n} parameters")
-    if y.size <= n:
-        raise ValueError(f"{caller}: {y.size} measurements cannot identify {n} parameters "
-                         f"({', '.join(names)}); more than {n} are needed")
-    w = np.ones_like(y) if weights is None else np.asarray(weights, dtype=float)
-    if w.shape != y.shape or not np.all(np.isfinite(w)) or np.any(w <= 0):
-        raise ValueError(f"{caller}: weights must be {y.size} positive finite numbers")
+    y, names, w = _checked(caller, y, x0.size, names, weights)
 
     def weighted(x):
         pred = np.asarray(model(x, u), dtype=float)
@@ -344,24 +422,92 @@ def fit_curve(model: Callable, u, y, x0, names: Sequence[str] | None = None, bou
         kwargs["bounds"] = bounds
     res = least_squares(weighted, x0, **kwargs)
     jmat = res.jac
+    if require_identifiable:
+        _refuse_unidentifiable(caller, jmat, names)
+    return _summary(names, res.x, res.fun, w, y, jmat, float(res.cost), int(res.nfev))
+
+
+def curve_fit_at(model: Callable, u, y, x, names: Sequence[str] | None = None, weights=None,
+                 nfev: int = 0) -> CurveFit:
+    """The summary of a curve fit at a given estimate (from a multistart search, say).
+
+    The covariance is ``sigma^2 (J^T J)^-1`` with ``J`` the Jacobian of the weighted
+    residual at ``x`` by central differences (:func:`numerical_jacobian`).
+
+    Parameters
+    ----------
+    model : callable
+        ``gamma(x, u)``, one prediction per measurement.
+    u : array_like or dict
+        The input data, passed to ``model`` unchanged.
+    y : array_like
+        The measurements, 1-D.
+    x : array_like
+        The estimate.
+    names : sequence of str, optional
+        The parameters' names.
+    weights : array_like, optional
+        Positive weight of each measurement.
+    nfev : int
+        Model evaluations the search took (reported).
+
+    Returns
+    -------
+    CurveFit
+    """
+    caller = "curve_fit_at"
+    x = _vector(x, caller)
+    y, names, w = _checked(caller, y, x.size, names, weights)
+
+    def weighted(theta):
+        return w * (y - np.asarray(model(theta, u), dtype=float))
+
+    g = weighted(x)
+    return _summary(names, x, g, w, y, numerical_jacobian(weighted, x), 0.5 * float(g @ g), int(nfev))
+
+
+def _checked(caller, y, n, names, weights):
+    y = np.asarray(y, dtype=float)
+    if y.ndim != 1:
+        raise ValueError(f"{caller}: y must be one-dimensional, got shape {y.shape}")
+    if not np.all(np.isfinite(y)):
+        raise ValueError(f"{caller}: y holds {np.count_nonzero(~np.isfinite(y))} non-finite value(s)")
+    names = tuple(names) if names is not None else tuple(f"x{i + 1}" for i in range(n))
+    if len(names) != n:
+        raise ValueError(f"{caller}: {len(names)} names for {n} parameters")
+    if y.size <= n:
+        raise ValueError(f"{caller}: {y.size} measurements cannot identify {n} parameters "
+                         f"({', '.join(names)}); more than {n} are needed")
+    w = np.ones_like(y) if weights is None else np.asarray(weights, dtype=float)
+    if w.shape != y.shape or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise ValueError(f"{caller}: weights must be {y.size} positive finite numbers")
+    return y, names, w
+
+
+def _refuse_unidentifiable(caller, jmat, names):
+    """Refuse a Jacobian without full column rank, naming the parameters the data cannot identify."""
+    n = jmat.shape[1]
     # rank of the column-normalised Jacobian: independent of the parameters' units, and with a
     # tolerance above the error of a finite-difference Jacobian
     norms = np.linalg.norm(jmat, axis=0)
-    unit = jmat / np.where(norms > 0, norms, 1.0)
-    rank = int(np.linalg.matrix_rank(unit, tol=1e-6 * max(1.0, np.linalg.norm(unit, 2))))
-    if require_identifiable and rank < n:
+    unit = jmat / np.where(norms > 0, norms, 1)
+    rank = int(np.linalg.matrix_rank(unit, tol=_RANK_RTOL * max(1, np.linalg.norm(unit, 2))))
+    if rank < n:
         _, _, vt = np.linalg.svd(unit)
         null = np.abs(vt[rank:])  # directions of the parameters the data do not see
-        involved = [names[i] for i in range(n) if np.any(null[:, i] > 0.1 * null.max(axis=1))]
+        involved = [names[i] for i in range(n) if np.any(null[:, i] > _NULL_SHARE * null.max(axis=1))]
         raise ValueError(f"{caller}: the data cannot identify {', '.join(involved)} (the Jacobian at the "
                          f"solution has rank {rank} < {n})")
-    m = y.size
-    sigma2 = 2.0 * float(res.cost) / (m - n)
+
+
+def _summary(names, x, weighted_residual, w, y, jmat, cost, nfev) -> CurveFit:
+    m, n = y.size, len(names)
+    sigma2 = 2 * cost / (m - n)
     covariance = sigma2 * np.linalg.pinv(jmat.T @ jmat)
-    residual = res.fun / w
+    residual = weighted_residual / w
     try:
         fit = fit_percent(y, y - residual)
     except ValueError:
         fit = float("nan")
-    return CurveFit(names, res.x, covariance, float(np.sqrt(sigma2)), residual, fit, float(res.cost),
-                    int(res.nfev), jmat)
+    return CurveFit(tuple(names), np.asarray(x, float), covariance, float(np.sqrt(sigma2)), residual, fit, cost,
+                    nfev, jmat)

@@ -10,11 +10,12 @@ rig software estimates the shaker frequency from the base channel
 both channels (:func:`rigtools.spectra.fit_harmonics`), and logs one row
 ``f [Hz], base [m/s^2], top [m/s^2]``.
 
-The physics goes beyond the book's models (:mod:`rigtools.mount`):
+The physics is that of :mod:`rigtools.physics.mount`, beyond the book's first-harmonic
+models:
 
-* the roll damper's friction is a smooth law, ``mu tanh(z' / v_s)``, not the
-  sign function whose describing function the model uses; it sticks, creeps and
-  slips as the ODE decides;
+* the roll damper's friction is the smooth law ``mu tanh(z' / v_s)``
+  (:func:`rigtools.physics.mount.smooth_friction`), not the sign function whose
+  describing function the model uses; it sticks, creeps and slips as the ODE decides;
 * the springs may stiffen, ``k3 z^3``, integrated exactly, not by harmonic balance;
 * a second mode (a mass ``rho m`` on a spring and damper on the top plate) may be
   present;
@@ -42,42 +43,47 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from rigtools.physics.mount import BOOK_MOUNT, dynamic_mass_ratio, harmonic_balance
+from rigtools.physics.linkage import ShakerGeometry, frame_position_mounted
+from rigtools.rigs.shaker import TABLE_6_1
+from rigtools.physics.mount import dynamic_mass_ratio, harmonic_balance, restoring_acceleration, second_mode_acceleration
 from rigtools.records import Record, make_record
-from rigtools.physics.linkage import TABLE_6_1, ShakerGeometry, frame_position_mounted
+from rigtools.rigs.mount import BOOK_LEVELS_M_PER_S2, BOOK_MOUNT, book_frequencies
 from rigtools.spectra import estimate_tone, fit_harmonics
 from rigtools.virtual_rig.shaker import Accelerometer
 
-__all__ = ["VirtualMount", "BOOK_LEVELS_M_PER_S2", "book_frequencies", "ROLL_DAMPER_RIG", "DASHPOT_RIG",
-           "STIFFENING_RIG", "SECOND_MODE_RIG"]
-
-#: Base levels of the book's mount experiment: 0.025 to 0.2 g, the range of the helicopter's
-#: vibrations (thesis Fig. 1.1), the lowest below the roll damper's friction.
-BOOK_LEVELS_M_PER_S2 = (0.25, 0.5, 1.0, 2.0)
-
-
-def book_frequencies():
-    """The book's stepped-sine grid, Hz: 3-25 Hz, dense around the 8 Hz resonance."""
-    return np.round(np.concatenate([np.arange(3.0, 6.0, 1.0), np.arange(6.0, 11.01, 0.5),
-                                    np.arange(12.0, 25.01, 1.5)]), 3)
+__all__ = ["VirtualMount", "ROLL_DAMPER_RIG", "DASHPOT_RIG", "STIFFENING_RIG", "SECOND_MODE_RIG"]
 
 
 @dataclass(frozen=True)
 class VirtualMount:
     """The mount as simulated hardware.
 
-    Attributes
+    Parameters
     ----------
-    fn_Hz, zeta : the payload on the springs and the viscous part of the damping.
-    mu_m_per_s2 : the roll damper's friction force per payload mass (0: no roll damper).
-    friction_velocity_m_per_s : ``v_s`` of the smooth friction law.
-    k3_per_m2s2 : cubic stiffening of the springs per payload mass.
-    second_mode : ``(f2_Hz, mass_ratio, zeta2)`` of a second mass on the top plate, or None.
-    base_accelerometer, top_accelerometer : the two channels.
-    linkage_x_mm : carriage position whose frame waveform (harmonics) the base follows.
-    level_scatter : rms relative departure of the shaker's level from the set level.
-    daq_rate_hz, steps_per_sample, settle_s, run_s : sampling and timing of each run.
-    seed : seed of the rig's random generator.
+    fn_Hz, zeta : float
+        The payload on the springs and the viscous part of the damping.
+    mu_m_per_s2 : float
+        The roll damper's friction force per payload mass (0: no roll damper).
+    friction_velocity_m_per_s : float
+        ``v_s`` of the smooth friction law.
+    k3_per_m2s2 : float
+        Cubic stiffening of the springs per payload mass.
+    second_mode : tuple or None
+        ``(f2_Hz, mass_ratio, zeta2)`` of a second mass on the top plate.
+    base_accelerometer, top_accelerometer : Accelerometer
+        The two channels.
+    linkage : ShakerGeometry
+        The shaker's linkage.
+    linkage_x_mm : float
+        Carriage position whose frame waveform (harmonics) the base follows.
+    n_base_harmonics : int
+        Harmonics of the base motion simulated.
+    level_scatter : float
+        Rms relative departure of the shaker's level from the set level.
+    daq_rate_hz, steps_per_sample, settle_s, run_s : float
+        Sampling and timing of each run.
+    seed : int
+        Seed of the rig's random generator.
     """
 
     fn_Hz: float = 8.0
@@ -109,6 +115,17 @@ class VirtualMount:
                 raise ValueError("VirtualMount: second_mode must be (f2_Hz > 0, 0 < mass_ratio < 1, zeta2 >= 0)")
 
     def with_(self, **changes) -> "VirtualMount":
+        """A copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            Field names and their new values.
+
+        Returns
+        -------
+        VirtualMount
+        """
         return replace(self, **changes)
 
     def _steps_per_sample(self) -> int:
@@ -148,6 +165,7 @@ class VirtualMount:
 
         wn = 2 * np.pi * self.fn_Hz
         mu, vs, k3, zeta = self.mu_m_per_s2, self.friction_velocity_m_per_s, self.k3_per_m2s2, self.zeta
+        fn = self.fn_Hz
         if self.second_mode is not None:
             f2, rho, zeta2 = self.second_mode
             w2 = 2 * np.pi * f2
@@ -155,10 +173,9 @@ class VirtualMount:
             rho, w2, zeta2 = 0.0, 1.0, 0.0
 
         def top_acc(s):
-            z, v = s[0], s[1]
-            force = wn * wn * z + 2 * zeta * wn * v + k3 * z**3 + mu * np.tanh(v / vs)
+            force = restoring_acceleration(s[0], s[1], fn, zeta, k3, mu, vs)
             if rho:
-                f2force = w2 * w2 * s[2] + 2 * zeta2 * w2 * s[3]
+                f2force = second_mode_acceleration(s[2], s[3], f2, zeta2)
                 return (-force + rho * f2force) / (1 - rho), f2force
             return -force, None
 
@@ -224,7 +241,18 @@ class VirtualMount:
     def runs(self, f_Hz, level_m_per_s2, rng=None):
         """Sampled accelerometer signals of the runs at set frequencies and base levels.
 
-        Returns ``(daq_rate_hz, base, top)``, arrays (runs, samples) at the DAQ rate.
+        Parameters
+        ----------
+        f_Hz, level_m_per_s2 : array_like
+            Set frequencies, Hz, and base levels, m/s^2 (broadcast).
+        rng : numpy.random.Generator, optional
+            The rig's generator (default: seeded by ``seed``).
+
+        Returns
+        -------
+        daq_rate_hz : float
+        base, top : ndarray
+            Accelerometer readings, m/s^2, shape (runs, samples) at the DAQ rate.
         """
         f, lev = np.broadcast_arrays(np.asarray(f_Hz, float), np.asarray(level_m_per_s2, float))
         f, lev = f.ravel(), lev.ravel()
@@ -252,7 +280,13 @@ class VirtualMount:
         return float(res.x)
 
     def amplitude_noise_m_per_s2(self) -> float:
-        """Standard deviation of an amplitude estimate from one run: sigma sqrt(2 / N) of the noisier channel."""
+        """Standard deviation of an amplitude estimate from one run: sigma sqrt(2 / N) of the noisier channel.
+
+        Returns
+        -------
+        float
+            m/s^2.
+        """
         n = int(round(self.run_s * self.daq_rate_hz))
         sigma = max(self.base_accelerometer.noise_m_per_s2, self.top_accelerometer.noise_m_per_s2)
         lsb = max(self.base_accelerometer.lsb_m_per_s2, self.top_accelerometer.lsb_m_per_s2)
@@ -262,6 +296,18 @@ class VirtualMount:
         """What the rig software logs for each run: (frequency Hz, base amplitude, top amplitude).
 
         Runs in which an accelerometer reached its range are returned too (see ``stepped_sine``).
+
+        Parameters
+        ----------
+        f_Hz, level_m_per_s2 : array_like
+            Set frequencies, Hz, and base levels, m/s^2 (broadcast).
+        rng : numpy.random.Generator, optional
+            The rig's generator.
+
+        Returns
+        -------
+        ndarray
+            Shape (runs, 3).
         """
         return self._amplitudes(f_Hz, level_m_per_s2, rng)[0]
 
@@ -279,7 +325,22 @@ class VirtualMount:
         return np.array(rows), clipped
 
     def stepped_sine(self, f_Hz=None, levels_m_per_s2=BOOK_LEVELS_M_PER_S2, title: str | None = None) -> Record:
-        """The mount experiment as a ``mount`` record: every frequency at every base level."""
+        """The mount experiment as a ``mount`` record: every frequency at every base level.
+
+        Parameters
+        ----------
+        f_Hz : array_like, optional
+            Set frequencies, Hz (default :func:`rigtools.rigs.mount.book_frequencies`).
+        levels_m_per_s2 : sequence of float
+            Base levels, m/s^2, each swept upward in turn.
+        title : str, optional
+            The record's title.
+
+        Returns
+        -------
+        Record
+            A ``mount`` record; runs whose accelerometer reached its range are left out.
+        """
         f = book_frequencies() if f_Hz is None else np.asarray(f_Hz, float)
         ff, ll = np.meshgrid(f, np.asarray(levels_m_per_s2, float), indexing="ij")
         order = np.lexsort((ff.ravel(), ll.ravel()))  # level by level, each swept upward
@@ -302,7 +363,7 @@ class VirtualMount:
                                      "top [m/s^2]": np.round(rows[:, 2], 5)}, **meta)
 
 
-#: The gimbal's mount as the book assumes it (:data:`rigtools.mount.BOOK_MOUNT`): 8 Hz springs,
+#: The gimbal's mount as the book assumes it (:data:`rigtools.rigs.mount.BOOK_MOUNT`): 8 Hz springs,
 #: zeta = 0.05 of viscous damping and a roll damper of 0.4 m/s^2 per kg of payload.
 ROLL_DAMPER_RIG = VirtualMount(fn_Hz=BOOK_MOUNT.fn_Hz, zeta=BOOK_MOUNT.zeta, mu_m_per_s2=BOOK_MOUNT.mu_m_per_s2,
                                seed=21)

@@ -1,147 +1,201 @@
 """Experiment kind ``mount``: transmissibility of the gimbal's mount at several base levels.
 
-The record holds, for every run of a stepped-sine test, the shaker frequency
-``f`` and the amplitudes at that frequency of the base and top accelerations
-(two accelerometers, under and above the mount).  Only magnitudes: integrating
-the accelerations to positions is unreliable (thesis Section 1.3), so the mount
-is identified by nonlinear least squares on the magnitude of the
-transmissibility (thesis 4.6.1).
+The record holds, for every run of a stepped-sine test, the shaker frequency ``f`` and
+the amplitudes at that frequency of the base and top accelerations.  Only magnitudes
+(integrating accelerations to positions is unreliable, thesis Section 1.3): the mount is
+identified by nonlinear least squares on the transmissibility in decibels,
+``20 log10(top / base)`` (thesis 4.6.1), so that the same relative error of an
+accelerometer weighs the same at the isolation floor as at the resonance peak.
 
-Judged output: the transmissibility in decibels, ``20 log10(top / base)``.
-An accelerometer's errors are proportional to its reading (sensitivity,
-cross-axis coupling, the amplitude estimate), so the same relative error weighs
-the same at the isolation floor (-20 dB) as at the resonance peak (+15 dB); on a
-linear scale the few rows near the resonance would decide the fit alone.  The
-accelerometers' own DC-100 Hz response is the same in both channels and cancels
-in the ratio.
+Every row is weighted by the inverse of its standard deviation in dB under an error
+model: a relative error of each channel and an additive amplitude noise (the named
+defaults ``kind.mount.*``, or the record's metadata ``relative_error`` and
+``amplitude_noise_m_per_s2``).  The held-out errors the engine tests
+(:class:`WeightedValidated`) are standardised the same way; ``fit_percent`` stays the
+fit of the transmissibility in dB.  A cause must also change the prediction of some row
+by ``kind.mount.min_effect_sigmas`` standard deviations, or it is taken as no effect.
 
-Weighting: every row is weighted by the inverse of its standard deviation in dB
-under an error model, a relative error of each channel (``RELATIVE_ERROR``) and
-an additive amplitude noise (``AMPLITUDE_NOISE_M_PER_S2``, or the record's
-metadata ``amplitude_noise_m_per_s2``), so that the quietest runs, the noisiest
-in dB, do not decide the fit.  The held-out errors the engine tests
-(:class:`WeightedValidated`) are standardised the same way; ``fit_percent`` stays
-the fit of the transmissibility in dB.  A cause must also change the prediction
-of some row by ``MIN_EFFECT_SIGMAS`` standard deviations, or it is taken as no
-effect, however much noise it fits.
+Nominal model: the chapter's linear mount, ``|T|`` of
+:func:`rigtools.physics.mount.transmissibility` (``fn_Hz``, ``zeta``).  Causes
+(:data:`CAUSES`) extend it through the chapter's first-harmonic model,
+:func:`rigtools.physics.mount.harmonic_balance`:
 
-Nominal model: the linear base-excited spring-damper, ``|T|`` of
-:func:`rigtools.mount.transmissibility` (``fn_Hz``, ``zeta``); it does not depend
-on the base level.
-
-Causes (first-harmonic models, :func:`rigtools.mount.harmonic_balance`):
-
-* ``friction-damping`` (``mu_m_per_s2``): the roll damper's dry friction per
-  payload mass; its describing function is a dashpot ``4 mu / (pi w Z)`` that
-  weakens as the amplitude grows, so the resonance rises with the base level and
-  the mount sticks (``T = 1``) at low levels.  ``zeta`` stays as the viscous part.
-* ``stiffening-spring`` (``k3_per_m2s2``): a cubic spring per payload mass; by
-  harmonic balance the resonance moves up the backbone
-  ``f_n sqrt(1 + 3 k3 Z^2 / (4 w_n^2))`` as the level grows (upper branch).
+* ``friction-damping`` (``mu_m_per_s2``): the roll damper's dry friction per payload
+  mass, a dashpot ``4 mu / (pi w Z)`` that weakens as the amplitude grows: the
+  resonance rises with the base level and the mount sticks at low levels;
+* ``stiffening-spring`` (``k3_per_m2s2``): a cubic spring per payload mass; the
+  resonance moves up the backbone ``f_n sqrt(1 + 3 k3 Z^2 / (4 w_n^2))`` with the level;
 * ``second-mode`` (``f2_Hz``, ``mass_ratio``, ``zeta2``): a second mass on the top
-  plate (a rocking mode of the gimbal seen along the vertical): an anti-resonance
-  of the top at ``f2_Hz`` and a second peak; it does not depend on the level.
-  ``zeta2`` is bounded by 0.3: an overdamped "mode" shows no notch and would only
-  bend the curve, which is not what the cause claims.
+  plate: a notch at ``f2_Hz`` and a second peak, independent of the level (``zeta2`` is
+  bounded by 0.3: an overdamped "mode" shows no notch).
+
+Every fit is one bounded multistart search
+(:func:`rigtools.identification.search.multistart_least_squares`) over the declared
+parameters, with bounds from the record's band and levels.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from rigtools.identification.nls import fit_curve
-from rigtools.identification.mount import MIN_BAND_RATIO, MIN_FREQUENCIES, MIN_SPREAD_DB, level_groups, peak_start
+from rigtools import config
+from rigtools.diagnosis.catalogue import Cause, Context, evidence_fields
+from rigtools.diagnosis.engine import FittedModel, NotIdentifiable, Structure, TableKind, Validated, metadata_number
+from rigtools.identification.mount import (MIN_BAND_RATIO, MIN_FREQUENCIES, MIN_SPREAD_DB, linear_mount_space,
+                                           measured_peaks, peak_start)
+from rigtools.identification.search import Parameter, ParameterSpace, multistart_least_squares
+from rigtools.physics.accelerometer import SENSOR_RANGE_M_PER_S2
 from rigtools.physics.mount import harmonic_balance, transmissibility
 from rigtools.records import Record
-from rigtools.physics.accelerometer import SENSOR_RANGE_M_PER_S2
-from rigtools.diagnosis.engine import (CauseInfo, FittedModel, NotIdentifiable, Structure, TableKind, Validated,
-                      metadata_number)
 
-__all__ = ["Mount", "WeightedValidated", "level_groups", "measured_peaks"]
+__all__ = ["Mount", "WeightedValidated", "CAUSES"]
 
-#: The causes in the order their parameters follow the nominal ones in ``theta``.
-_ORDER = ("friction-damping", "stiffening-spring", "second-mode")
-#: k3 is fitted in units of 1e6 / (m^2 s^2), which keeps the parameter vector near unity.
+config.register({
+    # the rows' error model: a relative error of each channel and an additive noise (the CXL04LP3's through
+    # the amplitude estimate of a 1 s run at 1 kHz, about 0.01 m/s^2 * sqrt(2 / 1000))
+    "kind.mount.relative_error": 0.003,
+    "kind.mount.amplitude_noise_m_per_s2": 5e-4,
+    # amplitudes from this share of the sensor's range (+-4 g) up come from a clipped sensor (a sine clipped
+    # at L has a fundamental of up to 4 L / pi; unclipped it stays below L)
+    "kind.mount.clipped_share_of_range": 0.98,
+    # a cause must change the prediction of some row by this many standard deviations of the error model
+    "kind.mount.min_effect_sigmas": 3.0,
+    # the least spread of base levels (largest / smallest) that separates amplitude-dependent effects, and
+    # the fewest distinct frequencies that identify a second mode
+    "kind.mount.min_level_ratio": 1.5,
+    "kind.mount.second_mode_min_frequencies": 8,
+    # the fitted resonance must lie within this factor of the band
+    "kind.mount.resonance_band_margin": 1.1,
+    # bounds: mu up to this multiple of the highest base level; f2 over these factors of the band
+    "kind.mount.mu_upper_per_base": 2.0,
+    "kind.mount.f2_band_factors": (0.5, 2.0),
+    # starts: friction (zeta over the nominal's, mu over the lowest level); stiffening: backbone shifts at
+    # the linear resonance amplitude of the highest level (zeta taken no smaller than the minimum); second
+    # mode: a grid of f2 from a factor over fn to the band's top, with (mass_ratio, zeta2)
+    "kind.mount.friction_starts": ((0.5, 0.25), (0.2, 0.6), (1.0, 0.05)),
+    "kind.mount.stiffening_shifts": (0.01, 0.05, 0.2),
+    "kind.mount.stiffening_min_zeta": 0.02,
+    "kind.mount.f2_grid_points": 5,
+    "kind.mount.f2_grid_low_per_fn": 1.15,
+    "kind.mount.second_mode_start": (0.1, 0.05),
+    # the second mode (almost) switched off: f2 over the band's top, mass_ratio, zeta2
+    "kind.mount.second_mode_off": (2.0, 1e-3, 0.05),
+})
+
+#: k3 is searched in units of 1e6 / (m^2 s^2), which keeps the parameter vector near unity.
 _K3_UNIT = 1e6
-#: The error model that weights the rows of the fit: each channel's amplitude has a relative
-#: error (sensitivity, cross-axis) and an additive noise (the CXL04LP3's noise through the
-#: amplitude estimate of a 1 s run at 1 kHz, about 0.01 m/s^2 * sqrt(2 / 1000)).  A record may
-#: state its own in the metadata keys ``relative_error`` and ``amplitude_noise_m_per_s2``.
-RELATIVE_ERROR = 0.003
-AMPLITUDE_NOISE_M_PER_S2 = 5e-4
+_K3, _K3_SEARCHED = "k3_per_m2s2", "k3_per_m2s2/1e6"
+#: (3/4) k3 Z^2 is the cubic spring's first harmonic over Z (harmonic balance).
+_CUBIC_FUNDAMENTAL = 0.75
 _DB_PER_NEPER = 20.0 / np.log(10.0)
-#: Amplitudes at the fundamental from this value up come from a clipped CXL04LP3 (range +-4 g):
-#: a sine clipped at L has a fundamental of up to 4 L / pi, unclipped it stays below L.
-CLIPPED_M_PER_S2 = 0.98 * SENSOR_RANGE_M_PER_S2
-#: A cause must change the prediction of some row by this many standard deviations of the error model.
-MIN_EFFECT_SIGMAS = 3.0
-#: The least spread of base levels (largest / smallest) that separates amplitude-dependent effects.
-MIN_LEVEL_RATIO = 1.5
 
 
 def _db(t):
-    return 20.0 * np.log10(t)
+    return 20 * np.log10(t)
+
+
+def _evidence_friction(x) -> str:
+    low, high = _extreme_peaks(x)
+    seen = (f"the measured peak rises from {low[2]:.1f} dB at {low[0]:.2g} m/s^2 to {high[2]:.1f} dB at "
+            f"{high[0]:.2g} m/s^2, which no linear mount does; " if low else "")
+    return (f"{seen}dry friction of {x['mu_m_per_s2']:.3g} m/s^2 per unit payload mass, whose equivalent "
+            f"damping falls as the amplitude grows, {_cut(x)}")
+
+
+def _evidence_stiffening(x) -> str:
+    low, high = _extreme_peaks(x)
+    seen = (f"the measured peak moves from {low[1]:.2f} Hz at {low[0]:.2g} m/s^2 to {high[1]:.2f} Hz at "
+            f"{high[0]:.2g} m/s^2; " if low else "")
+    return (f"{seen}a cubic spring k3 = {x[_K3]:.3g} 1/(m^2 s^2), whose resonance moves up with amplitude, "
+            f"{_cut(x)}")
+
+
+def _evidence_second_mode(x) -> str:
+    return (f"the residual follows the frequency at every level alike (a cubic in f explains "
+            f"{x['r2']['the frequency f']:.0f} % of it); a second mode at {x['f2_Hz']:.3g} Hz carrying "
+            f"{100 * x['mass_ratio']:.0f} % of the payload {_cut(x)}")
+
+
+def _cut(x) -> str:
+    return f"cuts the held-out rms error by {x['reduction_pct']:.0f} % (p = {x['p_value']:.1g})"
+
+
+def _extreme_peaks(x):  # the measured peaks of the lowest and the highest base level
+    return (x["peaks"][0], x["peaks"][-1]) if len(x["peaks"]) > 1 else (None, None)
+
+
+#: The causes, in the order their parameters follow the nominal ones in ``theta``.  Bounds that
+#: depend on the record (``mu``'s, ``f2``'s) are set by :meth:`Mount._space`.
+CAUSES = (
+    Cause("friction-damping",
+          (Parameter("mu_m_per_s2", 0.0, math.inf, no_effect=0.0, summary="dry friction per payload mass"),),
+          "the damping falls as the base level grows, the signature of dry (Coulomb) friction in the roll damper",
+          _evidence_friction),
+    Cause("stiffening-spring",
+          (Parameter(_K3, 0.0, 1e12, no_effect=0.0, summary="cubic stiffness per payload mass"),),
+          "the resonance moves up with the base level, the signature of springs that stiffen with deflection",
+          _evidence_stiffening),
+    Cause("second-mode",
+          (Parameter("f2_Hz", 0.0, math.inf, summary="the second mode's frequency"),
+           Parameter("mass_ratio", 1e-4, 0.9, no_effect=0.0, summary="the second mass over the payload's"),
+           Parameter("zeta2", 2e-3, 0.3, summary="the second mode's damping ratio")),
+          "a notch and a second peak above the mount's resonance, independent of the base level: a second mass "
+          "on its own spring",
+          _evidence_second_mode),
+)
+_BY_ID = {c.id: c for c in CAUSES}
+_ORDER = tuple(_BY_ID)
 
 
 @dataclass(frozen=True)
 class WeightedValidated(Validated):
-    """Held-out transmissibility in dB, whose ``error`` is standardised by the error model.
+    """Held-out transmissibility in dB; ``error`` (what the tests see) is ``w (y - y_hat)``, so that the
+    noisiest rows in dB do not decide them; ``fit_percent`` is the fit (4.19) in dB.
 
-    ``fit_percent`` is the fit (4.19) of the transmissibility in dB; ``error`` (what the
-    significance and structure tests see) is ``w (y - y_hat)``, so that the rows with the
-    smallest amplitudes, the noisiest in dB, do not decide them; ``error_db`` is
-    ``y - y_hat`` in dB.
+    Parameters
+    ----------
+    y, y_hat : ndarray
+        Measured and predicted held-out outputs.
+    weights : ndarray
+        The rows' weights (1 / standard deviation).
     """
 
     weights: np.ndarray | None = None
 
     @property
     def error(self) -> np.ndarray:
+        """The standardised held-out error ``w (y - y_hat)``."""
         return self.weights * (self.y - self.y_hat)
 
     @property
     def error_db(self) -> np.ndarray:
+        """The held-out error in dB."""
         return self.y - self.y_hat
 
 
 class Mount(TableKind):
+    """The ``mount`` kind: the linear mount extended by :data:`CAUSES`, weighted rows, k-fold validation."""
+
     name = "mount"
     nominal_parameters = ("fn_Hz", "zeta")
-    causes = {
-        "friction-damping": CauseInfo(
-            "friction-damping", ("mu_m_per_s2",),
-            "the damping falls as the base level grows, the signature of dry (Coulomb) friction in the "
-            "roll damper"),
-        "stiffening-spring": CauseInfo(
-            "stiffening-spring", ("k3_per_m2s2",),
-            "the resonance moves up with the base level, the signature of springs that stiffen with "
-            "deflection"),
-        "second-mode": CauseInfo(
-            "second-mode", ("f2_Hz", "mass_ratio", "zeta2"),
-            "a notch and a second peak above the mount's resonance, independent of the base level: a "
-            "second mass on its own spring"),
-    }
+    causes = _BY_ID
 
-    def __init__(self):
-        self._memo: dict = {}
-        self._memo_y = None
-        self._memo_y_data = None
-
-    # -- data -------------------------------------------------------------------------
-    def prepare(self, record: Record):
+    def prepare(self, record: Record) -> Context:
+        """``f``, ``base``, ``top``, ``y`` (dB) and ``w`` (weights) in a Context; refuses what cannot
+        identify the linear mount."""
         where = record.path or "record"
-        f = np.asarray(record["f"], float)
-        base = np.asarray(record["base"], float)
-        top = np.asarray(record["top"], float)
+        f, base, top = (np.asarray(record[k], float) for k in ("f", "base", "top"))
         for name, v in (("f", f), ("base", base), ("top", top)):
             bad = np.flatnonzero(v <= 0)
             if bad.size:
                 what = "a frequency" if name == "f" else "an amplitude"
                 raise NotIdentifiable(f"{where}: {name} is {what} and must be positive; row {bad[0] + 1} holds "
                                       f"{v[bad[0]]:g}")
+        clipped = config.get("kind.mount.clipped_share_of_range") * SENSOR_RANGE_M_PER_S2
         for name, v in (("base", base), ("top", top)):
-            over = np.flatnonzero(v >= CLIPPED_M_PER_S2)
+            over = np.flatnonzero(v >= clipped)
             if over.size:
                 raise NotIdentifiable(f"{where}: the {name} amplitude {v[over[0]]:.4g} m/s^2 in row {over[0] + 1} "
                                       f"reaches the accelerometer's range (+-4 g); a clipped reading cannot be "
@@ -158,68 +212,62 @@ class Mount(TableKind):
             raise NotIdentifiable(f"{where}: the band {f.min():.3g}-{f.max():.3g} Hz is too narrow (ratio "
                                   f"{ratio:.2f} < {MIN_BAND_RATIO:g}) to identify fn_Hz and zeta; it must span "
                                   "the resonance")
-        noise = self._metadata_number(record, "amplitude_noise_m_per_s2", AMPLITUDE_NOISE_M_PER_S2)
-        rel = self._metadata_number(record, "relative_error", RELATIVE_ERROR)
+        noise = metadata_number(record, "amplitude_noise_m_per_s2", config.get("kind.mount.amplitude_noise_m_per_s2"))
+        rel = metadata_number(record, "relative_error", config.get("kind.mount.relative_error"))
         sigma_db = _DB_PER_NEPER * np.sqrt(2 * rel**2 + (noise / top) ** 2 + (noise / base) ** 2)
-        data = {"f": f, "base": base, "top": top, "y": _db(top / base), "w": 1.0 / sigma_db}
+        data = Context({"f": f, "base": base, "top": top, "y": _db(top / base), "w": 1 / sigma_db}, record)
         if np.ptp(data["y"]) < MIN_SPREAD_DB:
             raise NotIdentifiable(f"{where}: the transmissibility stays within {np.ptp(data['y']):.2g} dB over "
                                   "the record; the mount did not move relative to its base and fn_Hz, zeta "
                                   "cannot be identified")
-        fn = self._fit_nominal(data).parameters["fn_Hz"]
-        if not f.min() / 1.1 <= fn <= 1.1 * f.max():
+        fn = self.fit((), data).parameters["fn_Hz"]
+        margin = config.get("kind.mount.resonance_band_margin")
+        if not f.min() / margin <= fn <= margin * f.max():
             raise NotIdentifiable(f"{where}: the fitted resonance, {fn:.3g} Hz, lies outside the band "
                                   f"{f.min():.3g}-{f.max():.3g} Hz; the record cannot identify fn_Hz and zeta")
         return data
 
-    @staticmethod
-    def _metadata_number(record, key, default):
-        return metadata_number(record, key, default)
-
     def not_identifiable(self, cause, data):
+        """Why the record cannot identify ``cause``: one base level for an amplitude effect, few frequencies."""
         if cause in ("friction-damping", "stiffening-spring"):
             ratio = data["base"].max() / data["base"].min()
-            if ratio < MIN_LEVEL_RATIO:
+            least = config.get("kind.mount.min_level_ratio")
+            if ratio < least:
                 return (f"the base levels span a ratio of {ratio:.2f} ({data['base'].min():.3g}-"
                         f"{data['base'].max():.3g} m/s^2); an amplitude-dependent effect needs levels apart "
-                        f"by at least {MIN_LEVEL_RATIO:g}")
+                        f"by at least {least:g}")
         if cause == "second-mode":
             n = np.unique(np.round(data["f"], 2)).size
-            if n < 8:
-                return f"the record has {n} distinct frequencies; a second mode needs at least 8"
+            least = config.get("kind.mount.second_mode_min_frequencies")
+            if n < least:
+                return f"the record has {n} distinct frequencies; a second mode needs at least {least}"
         return None
 
     def validate(self, causes, data) -> WeightedValidated:
+        """k-fold held-out transmissibility, its errors standardised by the rows' weights."""
         plain = super().validate(causes, data)
         return WeightedValidated(plain.y, plain.y_hat, data["w"])
 
     def regressors(self, data):
+        """The frequency and the (log) base level."""
         return {"the frequency f": data["f"], "the base level": np.log(data["base"])}
 
-    # -- models -----------------------------------------------------------------------
     @staticmethod
     def _canonical(causes):
-        unknown = [c for c in causes if c not in _ORDER]
-        if unknown:
-            raise KeyError(f"mount: unknown cause(s) {unknown}; the catalogue has {list(_ORDER)}")
+        if any(c not in _ORDER for c in causes):
+            raise KeyError(f"mount: unknown cause(s) {[c for c in causes if c not in _ORDER]}; the catalogue "
+                           f"has {list(_ORDER)}")
         return tuple(c for c in _ORDER if c in causes)
 
     @staticmethod
     def _names(causes):
-        names = ["fn_Hz", "zeta"]
-        if "friction-damping" in causes:
-            names.append("mu_m_per_s2")
-        if "stiffening-spring" in causes:
-            names.append("k3_per_m2s2")
-        if "second-mode" in causes:
-            names += ["f2_Hz", "mass_ratio", "zeta2"]
-        return names
+        return ["fn_Hz", "zeta"] + [n for c in causes for n in _BY_ID[c].names]
 
     @staticmethod
     def _unpack(causes, theta):
         p = dict(zip(Mount._names(causes), theta))
-        if "k3_per_m2s2" in p:
-            p["k3_per_m2s2"] = p["k3_per_m2s2"] * _K3_UNIT
+        if _K3 in p:
+            p[_K3] = p[_K3] * _K3_UNIT
         return p
 
     @staticmethod
@@ -228,78 +276,73 @@ class Mount(TableKind):
         if not causes:
             return _db(transmissibility(d["f"], p["fn_Hz"], p["zeta"]))
         second = (p["f2_Hz"], p["mass_ratio"], p["zeta2"]) if "second-mode" in causes else None
-        hb = harmonic_balance(d["f"], d["base"], p["fn_Hz"], p["zeta"], mu_m_per_s2=p.get("mu_m_per_s2", 0.0),
-                              k3_per_m2s2=p.get("k3_per_m2s2", 0.0), second_mode=second)
+        hb = harmonic_balance(d["f"], d["base"], p["fn_Hz"], p["zeta"], mu_m_per_s2=p.get("mu_m_per_s2", 0),
+                              k3_per_m2s2=p.get(_K3, 0), second_mode=second)
         return _db(hb.transmissibility)
 
-    def _bounds(self, causes, d):
+    @staticmethod
+    def _space(causes, d) -> ParameterSpace:
+        """The searched space of the model with ``causes`` on the rows ``d`` (k3 in units of 1e6)."""
         f = d["f"]
-        lower = [0.3 * f.min(), 1e-3]
-        upper = [3.0 * f.max(), 2.0]
-        if "friction-damping" in causes:
-            lower.append(0.0)
-            upper.append(2.0 * d["base"].max())
-        if "stiffening-spring" in causes:
-            lower.append(0.0)
-            upper.append(1e6)
-        if "second-mode" in causes:
-            lower += [0.5 * f.min(), 1e-4, 2e-3]
-            upper += [2.0 * f.max(), 0.9, 0.3]
-        return np.array(lower), np.array(upper)
+        f2_lo, f2_hi = config.get("kind.mount.f2_band_factors")
+        record_bounds = {"mu_m_per_s2": (0, config.get("kind.mount.mu_upper_per_base") * d["base"].max()),
+                         "f2_Hz": (f2_lo * f.min(), f2_hi * f.max()),
+                         _K3: (0, _BY_ID["stiffening-spring"].parameters[0].upper / _K3_UNIT)}
+        params = list(linear_mount_space(f).parameters)
+        for c in causes:
+            for p in _BY_ID[c].parameters:
+                lo, hi = record_bounds.get(p.name, (p.lower, p.upper))
+                params.append(p.with_(name=_K3_SEARCHED if p.name == _K3 else p.name, lower=lo, upper=hi))
+        return ParameterSpace(tuple(params))
 
     def _solve(self, causes, d, starts):
-        lower, upper = self._bounds(causes, d)
-        names = self._names(causes)
-        best = None
-        for s0 in starts:
-            s0 = np.clip(np.asarray(s0, float), lower + 1e-9 * (upper - lower), upper - 1e-9 * (upper - lower))
-            fit = fit_curve(lambda th, dd: self._predict(causes, th, dd), d, d["y"], s0, names=names,
-                            bounds=(lower, upper), weights=d["w"], require_identifiable=False, method="trf")
-            if best is None or fit.cost < best.cost:
-                best = fit
-        return best
+        space = self._space(causes, d)
+        names = space.names
 
-    def _nominal_starts(self, d):
-        return peak_start(d["f"], d["y"])
+        def residual(values):
+            return d["w"] * (d["y"] - self._predict(causes, np.array([values[n] for n in names]), d))
 
-    def _fit_nominal(self, d):
-        fit = self._solve((), d, self._nominal_starts(d))
-        return self._model((), fit.x)
+        result = multistart_least_squares(residual, space, [dict(zip(names, s)) for s in starts])
+        return self._model(causes, result.vector())
 
     def _model(self, causes, theta):
         theta = np.array(theta, float)
-        p = self._unpack(causes, theta)
-        return FittedModel(causes, p, lambda dd, th=theta, cs=causes: self._predict(cs, th, dd), theta)
+        return FittedModel(causes, self._unpack(causes, theta), lambda dd: self._predict(causes, theta, dd), theta)
 
     def _cause_starts(self, cause, nominal_theta, d):
         fn, zeta = nominal_theta[0], nominal_theta[1]
         wn = 2 * np.pi * fn
         a_min, a_max = float(d["base"].min()), float(d["base"].max())
         if cause == "friction-damping":
-            return [[fn, zeta * zf, mu] for zf, mu in ((0.5, 0.25 * a_min), (0.2, 0.6 * a_min), (1.0, 0.05 * a_min))]
+            return [[fn, zeta * zf, mf * a_min] for zf, mf in config.get("kind.mount.friction_starts")]
         if cause == "stiffening-spring":
-            z_max = a_max / (2 * max(zeta, 0.02) * wn**2)
-            return [[fn, zeta, 2 * s * wn**2 / (0.75 * z_max**2) / _K3_UNIT] for s in (0.01, 0.05, 0.2)]
+            z_max = a_max / (2 * max(zeta, config.get("kind.mount.stiffening_min_zeta")) * wn**2)
+            return [[fn, zeta, 2 * s * wn**2 / (_CUBIC_FUNDAMENTAL * z_max**2) / _K3_UNIT]
+                    for s in config.get("kind.mount.stiffening_shifts")]
         f = d["f"]
-        lo, hi = max(f.min(), 1.15 * fn), f.max()
-        grid = np.geomspace(lo, hi, 5) if hi > lo else np.array([hi])
-        return [[fn, zeta, f2, 0.1, 0.05] for f2 in grid]
+        lo, hi = max(f.min(), config.get("kind.mount.f2_grid_low_per_fn") * fn), f.max()
+        grid = np.geomspace(lo, hi, config.get("kind.mount.f2_grid_points")) if hi > lo else np.array([hi])
+        return [[fn, zeta, f2, *config.get("kind.mount.second_mode_start")] for f2 in grid]
 
-    def _memo_for(self, data):
-        if self._memo_y is not data["y"]:
-            self._memo, self._memo_y, self._memo_y_data = {}, data["y"], data
-        return self._memo
+    def _off(self, cause, d):
+        """The cause's parameters (in ``theta``'s order) with the cause (almost) switched off."""
+        if cause == "second-mode":
+            f2_factor, rho, zeta2 = config.get("kind.mount.second_mode_off")
+            return [f2_factor * d["f"].max(), rho, zeta2]
+        return [p.no_effect for p in _BY_ID[cause].parameters]
 
     def fit(self, causes, data, part=None, start=None) -> FittedModel:
+        """The model with ``causes`` fitted on the rows ``part`` (all if None), from ``start`` (a ``theta``)
+        if given; fits of the whole record are kept in the Context's ``memo``."""
         causes = self._canonical(causes)
-        memo = self._memo_for(data) if part is None and start is None else None
-        if memo is not None and causes in memo:
-            return memo[causes]
+        memo = data.memo if isinstance(data, Context) and part is None and start is None else None
+        if memo is not None and ("fit", causes) in memo:
+            return memo["fit", causes]
         d = self.subset(data, part)
         if start is not None:
-            model = self._model(causes, self._solve(causes, d, [start]).x)
+            model = self._solve(causes, d, [start])
         elif not causes:
-            model = self._fit_nominal(d)
+            model = self._solve((), d, peak_start(d["f"], d["y"]))
         else:
             nominal = self.fit((), data, part)
             if len(causes) == 1:
@@ -307,25 +350,19 @@ class Mount(TableKind):
                 # and the nominal itself with the cause switched off, so the extension cannot lose
                 starts.append(list(nominal.theta) + self._off(causes[0], d))
             else:
-                starts = [self._combined_start(causes, data, part, nominal)]
-            model = self._model(causes, self._solve(causes, d, starts).x)
+                starts = [self._combined_start(causes, data, part)]
+            model = self._solve(causes, d, starts)
         if memo is not None:
-            memo[causes] = model
+            memo["fit", causes] = model
         return model
 
-    def _off(self, cause, d):
-        """The cause's parameters (in ``theta``'s order) with the cause (almost) switched off."""
-        if cause == "second-mode":
-            return [2.0 * d["f"].max(), 1e-3, 0.05]
-        return [0.0]
-
-    def _combined_start(self, causes, data, part, nominal):
+    def _combined_start(self, causes, data, part):
         """Start of a multi-cause fit: the best fit of one cause fewer, plus the single-cause fit of the rest."""
         best = None
+        d = self.subset(data, part)
         for drop in causes:
             rest = tuple(c for c in causes if c != drop)
             sub = self.fit(rest, data, part)
-            d = self.subset(data, part)
             cost = float(np.sum((d["w"] * (sub.predict(d) - d["y"])) ** 2))
             if best is None or cost < best[0]:
                 best = (cost, drop, sub)
@@ -334,62 +371,30 @@ class Mount(TableKind):
         theta = list(sub.theta[:2])
         for c in causes:
             src = sub if c != drop else single
-            theta += self._cause_slice(c, src)
+            names = self._names(src.causes)
+            theta += [float(src.theta[names.index(n)]) for n in _BY_ID[c].names]
         return theta
 
-    def _cause_slice(self, cause, model):
-        names = self._names(model.causes)
-        want = {"friction-damping": ["mu_m_per_s2"], "stiffening-spring": ["k3_per_m2s2"],
-                "second-mode": ["f2_Hz", "mass_ratio", "zeta2"]}[cause]
-        return [float(model.theta[names.index(n)]) for n in want]
-
-    def effect_size(self, cause, fitted, data=None) -> float:
-        """Largest change, in standard deviations of the error model, that ``cause`` makes to the
-        predicted transmissibility of ``fitted`` over the record's rows (the cause switched off,
-        every other parameter kept)."""
-        data = self._memo_y_data if data is None else data
-        causes = fitted.causes
+    def effect_size(self, cause, fitted, data) -> float:
+        """Largest change, in standard deviations of the error model, that ``cause`` makes to the prediction
+        of ``fitted`` over the rows of ``data`` (the cause switched off, every other parameter kept)."""
         theta = np.array(fitted.theta, float)
+        names = self._names(fitted.causes)
         # no friction, no cubic term, no mass on the second spring (D = 1)
-        switch = {"friction-damping": "mu_m_per_s2", "stiffening-spring": "k3_per_m2s2",
-                  "second-mode": "mass_ratio"}[cause]
-        theta[self._names(causes).index(switch)] = 0.0
+        for p in _BY_ID[cause].parameters:
+            if p.no_effect is not None:
+                theta[names.index(p.name)] = p.no_effect
         with_cause = fitted.predict(data)
-        without = self._predict(causes, theta, data)
+        without = self._predict(fitted.causes, theta, data)
         return float(np.max(np.abs(with_cause - without) * data["w"]))
 
     def no_effect(self, cause, fitted, ctx=None):
-        # a cause that changes no row by three standard deviations of the error model is not one
-        # the record shows, however much noise it fits
-        return self.effect_size(cause, fitted) < MIN_EFFECT_SIGMAS
+        """A cause that changes no row by ``kind.mount.min_effect_sigmas`` standard deviations of the error
+        model is not one the record shows, however much noise it fits."""
+        return self.effect_size(cause, fitted, ctx) < config.get("kind.mount.min_effect_sigmas")
 
     def evidence(self, cause, fitted, before: list[Structure], gain, ctx=None):
-        p = fitted.parameters
-        cut = f"cuts the held-out rms error by {100 * gain.reduction:.0f} % (p = {gain.p_value:.1g})"
-        peaks = measured_peaks(self._memo_y_data) if self._memo_y_data is not None else []
-        low, high = (peaks[0], peaks[-1]) if len(peaks) > 1 else (None, None)
-        if cause == "friction-damping":
-            seen = (f"the measured peak rises from {low[2]:.1f} dB at {low[0]:.2g} m/s^2 to {high[2]:.1f} dB at "
-                    f"{high[0]:.2g} m/s^2, which no linear mount does; " if low else "")
-            return (f"{seen}dry friction of {p['mu_m_per_s2']:.3g} m/s^2 per unit payload mass, whose equivalent "
-                    f"damping falls as the amplitude grows, {cut}")
-        if cause == "stiffening-spring":
-            seen = (f"the measured peak moves from {low[1]:.2f} Hz at {low[0]:.2g} m/s^2 to {high[1]:.2f} Hz at "
-                    f"{high[0]:.2g} m/s^2; " if low else "")
-            return (f"{seen}a cubic spring k3 = {p['k3_per_m2s2']:.3g} 1/(m^2 s^2), whose resonance moves up "
-                    f"with amplitude, {cut}")
-        s = {x.regressor: x for x in before}["the frequency f"]
-        return (f"the residual follows the frequency at every level alike (a cubic in f explains "
-                f"{100 * s.r_squared:.0f} % of it); a second mode at {p['f2_Hz']:.3g} Hz carrying "
-                f"{100 * p['mass_ratio']:.0f} % of the payload {cut}")
-
-
-def measured_peaks(data):
-    """``(level m/s^2, frequency Hz, transmissibility dB)`` of the measured peak at each base level."""
-    labels = level_groups(data["base"])
-    out = []
-    for g in np.unique(labels):
-        rows = np.flatnonzero(labels == g)
-        i = rows[np.argmax(data["y"][rows])]
-        out.append((float(np.median(data["base"][rows])), float(data["f"][i]), float(data["y"][i])))
-    return out
+        """The declared evidence, with the measured peak of each base level (:func:`measured_peaks`)."""
+        fields = evidence_fields(fitted.parameters, gain.reduction, gain.p_value, before)
+        fields["peaks"] = measured_peaks(ctx) if ctx is not None else []
+        return _BY_ID[cause].sentence(fields)
