@@ -28,22 +28,28 @@ the paper's result; every other number of Part II is then a prediction.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field, replace
+from typing import Callable
 
 import control as ct
 import numpy as np
 from scipy.optimize import brentq
 
-from rigtools.physics.axis import base_excited_plant, rigid_plant
+from rigtools.physics.axis import AxisParameters, base_excited_plant, rigid_plant
 from rigtools.physics.conditioning import Conditioning, conditioning
-from rigtools.physics.axis import AxisParameters
+from rigtools.physics.friction import Friction, friction_torque
+from rigtools.physics.loop import ControllerBlock, DigitalLoop, state_space
 from rigtools.rigs.platform import SAMPLE_RATE_HZ, axis
 
-__all__ = [ "VibrationDesign", "regulator", "notch", "position_gains",
-           "position_controller", "acceleration_controller", "closed_loop", "transmissibility",
+__all__ = ["VibrationDesign", "regulator", "notch", "position_gains",
+           "position_controller", "acceleration_controller", "closed_loop", "transmissibility", "freqresp",
            "sensitivity", "loop_gain", "isolation_ratio", "paper_design", "PAPER_MU", "mu_for_isolation", "improved_design",
-           "discrete_controller", "stability_margins"]
+           "discrete_controller", "stability_margins", "controller_blocks", "digital_loop",
+           "placed_poles", "rigid_loop_polynomial", "position_loop_transmissibility", "virtual_mass_poles",
+           "belt_mode", "belt_mode_damping", "speed_filter", "setpoint_response", "quasi_static_error",
+           "friction_disturbance_error", "describing_gain", "LimitCycle", "limit_cycle_prediction"]
 
 _s = ct.tf("s")
 TAU = 2 * math.pi
@@ -184,10 +190,10 @@ def closed_loop(d: VibrationDesign, rigid: bool = False, with_conditioning: bool
 def transmissibility(d: VibrationDesign, f_Hz, **kw) -> np.ndarray:
     """|a_top / a_b| of the closed loop at frequencies ``f_Hz``."""
     cl = closed_loop(d, **kw)
-    return np.abs(_freqresp(cl[0, 0], f_Hz))
+    return np.abs(freqresp(cl[0, 0], f_Hz))
 
 
-def _freqresp(sys, f_Hz) -> np.ndarray:
+def freqresp(sys, f_Hz) -> np.ndarray:
     """Complex frequency response of a SISO system at ``f_Hz`` (by a linear solve)."""
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     I = np.eye(A.shape[0])
@@ -204,7 +210,7 @@ def loop_gain(d: VibrationDesign, with_conditioning: bool = True, rigid: bool = 
 def sensitivity(d: VibrationDesign, f_Hz, with_conditioning: bool = True, rigid: bool = False) -> np.ndarray:
     """|S(j w)| = |1/(1 + L)| of the acceleration loop (paper Fig. 11)."""
     L = loop_gain(d, with_conditioning, rigid)
-    return np.abs(1.0 / (1.0 + _freqresp(L, f_Hz)))
+    return np.abs(1.0 / (1.0 + freqresp(L, f_Hz)))
 
 
 def isolation_ratio(d: VibrationDesign, f_Hz, **kw) -> np.ndarray:
@@ -220,7 +226,7 @@ def stability_margins(d: VibrationDesign, delay_s: float = 0.0) -> dict[str, flo
         num, den = ct.pade(delay_s, 3)
         L = ct.series(L, ct.ss(ct.tf(num, den)))
     f = np.logspace(-2, math.log10(0.5 * d.sample_rate_Hz), 4000)
-    Lf = _freqresp(L, f)
+    Lf = freqresp(L, f)
     s_peak = float(np.max(np.abs(1.0 / (1.0 + Lf))))
     # gain margin: the smallest 1/|L| where L crosses the negative real axis
     cross = np.nonzero((np.sign(Lf.imag[:-1]) != np.sign(Lf.imag[1:])) & (Lf.real[:-1] < 0))[0]
@@ -288,3 +294,384 @@ def discrete_controller(d: VibrationDesign) -> ct.StateSpace:
     if d.notch_Hz:
         return ct.c2d(C, dt, method="tustin", prewarp_frequency=TAU * d.notch_Hz)
     return ct.c2d(C, dt, method="tustin")
+
+
+# --- the digital loop ------------------------------------------------------------------------
+
+def _static(gain: float) -> tuple:
+    return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[gain]])
+
+
+def _discrete_tf(num, den, dt) -> tuple:
+    return state_space(ct.tf(num, den, dt))
+
+
+def controller_blocks(d: VibrationDesign, dt: float) -> list[ControllerBlock]:
+    """The design's digital controller at step ``dt``, block by block.
+
+    * the regulator and notch, ``acceleration_controller(d, with_conditioning=False)`` by
+      Tustin with the notch pre-warped (as :func:`discrete_controller`), on the reading;
+    * the position PD of :func:`position_gains` on the encoder, its derivative a backward
+      difference through the design's first-order filter (pole matched), its integral (if
+      any) a running sum;
+    * the compensation's speed: a backward difference of the encoder through the
+      compensation filter, times c (the viscous compensation; minus the base's speed,
+      high-passed, where the design predicts it);
+    * the base feedforward on the base reading.
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    dt : float
+        The controller's step [s].
+
+    Returns
+    -------
+    list of ControllerBlock
+    """
+    p = d.axis
+    r = p.r_m_per_rad
+    reg = ct.ss(acceleration_controller(d, with_conditioning=False))
+    if d.notch_Hz:
+        reg = ct.c2d(reg, dt, method="tustin", prewarp_frequency=TAU * d.notch_Hz)
+    else:
+        reg = ct.c2d(reg, dt, method="tustin")
+    blocks = [ControllerBlock(state_space(reg), "top", -1.0, "loop")]
+    kp, kd = position_gains(d)
+    a_d = math.exp(-TAU * d.derivative_filter_Hz * dt)
+    blocks.append(ControllerBlock(_static(kp), "encoder", -1.0))
+    blocks.append(ControllerBlock(_discrete_tf([kd * (1 - a_d) / dt, -kd * (1 - a_d) / dt], [1.0, -a_d], dt),
+                                  "encoder", -1.0))
+    if d.position_integral_Hz:
+        ki = kp * TAU * d.position_integral_Hz * dt
+        blocks.append(ControllerBlock(_discrete_tf([ki, 0.0], [1.0, -1.0], dt), "encoder", -1.0))
+    a_v = math.exp(-TAU * d.compensation_filter_Hz * dt)
+    k = p.c_Nms / r
+    blocks.append(ControllerBlock(_discrete_tf([k * (1 - a_v) / dt, -k * (1 - a_v) / dt], [1.0, -a_v], dt),
+                                  "encoder", 1.0, "speed"))
+    if d.predicted_speed:
+        wv = TAU * d.compensation_filter_Hz
+        blocks.append(ControllerBlock(_discrete_tf([k * (1 - a_v) / wv, 0.0], [1.0, -a_v], dt), "base", -1.0,
+                                      "speed"))
+    if d.feedforward:
+        jrot = p.J_total_kgm2 - p.moving_mass_kg * r ** 2
+        blocks.append(ControllerBlock(_static(d.feedforward * jrot / r), "base", -1.0))
+    return blocks
+
+
+@functools.lru_cache(maxsize=32)
+def digital_loop(d: VibrationDesign, dt: float, band_rad_per_s: float = 0.5) -> DigitalLoop:
+    """The design's digital loop of one axis at step ``dt`` (:class:`~rigtools.physics.loop.DigitalLoop`).
+
+    The axis is :func:`~rigtools.physics.axis.base_excited_plant` (its reading a_top, the
+    encoder x_m, the travel speed v) with a torque on the screw as its third input, the
+    reading conditioned by the design's H_c; the controller is :func:`controller_blocks`,
+    the latency one sample at the design's rate.  At low frequency it is
+    :func:`closed_loop` (the tests check it).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    dt : float
+        The controller's step [s].
+    band_rad_per_s : float
+        Over which the compensation's Coulomb torque ramps in (friction hook).
+
+    Returns
+    -------
+    DigitalLoop
+    """
+    p = d.axis
+    A, B, C, D = state_space(base_excited_plant(p))
+    # a torque on the screw: the base's column is -M r times it, and the base's feedthrough
+    # to a_top is 1 plus -M r times the torque's
+    mr = -p.moving_mass_kg * p.r_m_per_rad
+    B3 = np.column_stack([B, B[:, 1] / mr])
+    D3 = np.column_stack([D, np.zeros(D.shape[0])])
+    D3[0, 2] = (D[0, 1] - 1.0) / mr
+    rows = [0, 3, 2]                       # a_top, x_m, v
+    plant = (A, B3, C[rows], D3[rows])
+    return DigitalLoop(plant, state_space(conditioning(d.conditioning)), controller_blocks(d, float(dt)), dt,
+                       1.0 / d.sample_rate_Hz, p.r_m_per_rad, p.c_Nms, d.viscous_compensation, band_rad_per_s)
+
+
+# --- the position loop and the friction compensation (paper Secs. V.B, V.C; Chapter 13) ---------------
+
+def _check_design(d, caller: str) -> VibrationDesign:
+    if not isinstance(d, VibrationDesign):
+        raise TypeError(f"{caller}: expected a VibrationDesign, got {type(d).__name__}")
+    return d
+
+
+def _frequencies(f_Hz, caller: str) -> np.ndarray:
+    f = np.atleast_1d(np.asarray(f_Hz, dtype=float))
+    if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0):
+        raise ValueError(f"{caller}: the frequencies must be a non-empty 1-D array of positive numbers")
+    return f
+
+
+def placed_poles(d: VibrationDesign) -> np.ndarray:
+    """The poles pole placement asks for: the roots of s^2 + 2 zeta w_n s + w_n^2,
+    -w_n (zeta -+ sqrt(zeta^2 - 1)) [rad/s], sorted by magnitude (paper Sec. V.C)."""
+    d = _check_design(d, "placed_poles")
+    w, z = TAU * d.position_Hz, d.position_damping
+    return np.sort_complex(np.roots([1.0, 2 * z * w, w * w]).astype(complex))
+
+
+def rigid_loop_polynomial(d: VibrationDesign) -> np.ndarray:
+    """Characteristic polynomial (coefficients, highest power first) of the rigid axis under
+    the position PD and the viscous compensation, with the filters the design has.
+
+    On the screw, J_tot s^2 Theta + c s Theta = T with
+
+        T = (K_p + K_d w_f s/(s + w_f)) (X_ref - r Theta) + kappa c w_v/(s + w_v) s Theta
+
+    (derivative filtered at w_f, the compensation's encoder speed at w_v, share kappa);
+    times (s + w_v)(s + w_f):
+
+        J s^2 (s+w_v)(s+w_f) + c s [(s+w_v) - kappa w_v] (s+w_f)
+          + r K_p (s+w_v)(s+w_f) + r K_d w_f s (s+w_v)   (+ k_pn r^2 (s+w_v)(s+w_f) on z).
+
+    With kappa = 1 the viscous term is c s^2 (s + w_f): a residual that acts as an extra
+    inertia c / w_v below w_v.  Without the compensation (``viscous_compensation = 0``) the
+    design has no w_v and the polynomial is cubic.
+    """
+    d = _check_design(d, "rigid_loop_polynomial")
+    p = d.axis
+    r, J, c = p.r_m_per_rad, p.J_total_kgm2, p.c_Nms
+    kp, kd = position_gains(d)
+    kpn = p.balance_stiffness_N_per_m * r * r
+    wf = TAU * d.derivative_filter_Hz
+    P = np.polynomial.polynomial
+    s = np.array([0.0, 1.0])
+    sf = np.array([wf, 1.0])
+    if d.viscous_compensation:
+        wv = TAU * d.compensation_filter_Hz
+        sv = np.array([wv, 1.0])
+        k = d.viscous_compensation
+        terms = [
+            J * P.polymul(P.polymul([0, 0, 1.0], sv), sf),
+            c * P.polymul(P.polymul(s, [wv - k * wv, 1.0]), sf),
+            (r * kp + kpn) * P.polymul(sv, sf),
+            r * kd * wf * P.polymul(s, sv),
+        ]
+    else:
+        terms = [J * P.polymul([0, 0, 1.0], sf), c * P.polymul(s, sf), (r * kp + kpn) * sf, r * kd * wf * s]
+    out = np.zeros(max(len(t) for t in terms))
+    for t in terms:
+        out[:len(t)] += t
+    return out[::-1] / out[-1]
+
+
+def position_loop_transmissibility(p: AxisParameters, f_Hz, position_Hz: float = 2.0,
+                                   damping: float = 1.1) -> np.ndarray:
+    """|a_top / a_b| of the rigid axis under the position PD alone (viscous friction compensated):
+
+        T_p(s) = (rho s^2 + 2 zeta w_n s + w_n^2) / (s^2 + 2 zeta w_n s + w_n^2),
+        rho = J_rot / J_tot = (J_screw + J_motor) / J_tot,
+
+    from J_tot s^2 Theta = -(K_d s + K_p) r Theta - M r A_b and a_top = a_b + r s^2 Theta.
+    ``position_Hz = 0`` gives the drive-off plateau rho."""
+    f = _frequencies(f_Hz, "position_loop_transmissibility")
+    if not (position_Hz >= 0 and damping >= 0):
+        raise ValueError("position_loop_transmissibility: position_Hz and damping must be non-negative")
+    rho = (p.J_screw_kgm2 + p.J_motor_star_kgm2) / p.J_total_kgm2
+    s = 1j * TAU * f
+    w = TAU * position_Hz
+    return np.abs((rho * s * s + 2 * damping * w * s + w * w) / (s * s + 2 * damping * w * s + w * w))
+
+
+def virtual_mass_poles(d: VibrationDesign) -> np.ndarray:
+    """The position loop's poles with the acceleration loop closed, at low frequency, where
+    R(s) ~ mu: the torque per travel acceleration grows from m = J_tot/r to m + mu, so
+
+        (m + mu) s^2 + K_d s + K_p (+ k_pn r) = 0,
+        w' = w_n sqrt(m / (m + mu)),  zeta' = zeta sqrt(m / (m + mu))."""
+    d = _check_design(d, "virtual_mass_poles")
+    p = d.axis
+    m = p.J_total_kgm2 / p.r_m_per_rad
+    kp, kd = position_gains(d)
+    k = kp + p.balance_stiffness_N_per_m * p.r_m_per_rad
+    return np.sort_complex(np.roots([m + d.mu_Nm_per_m_s2, kd, k]).astype(complex))
+
+
+def belt_mode(system: ct.StateSpace, p: AxisParameters) -> complex:
+    """The closed-loop pole of ``system`` nearest the axis's belt mode (upper half plane)."""
+    poles = np.asarray(system.poles(), dtype=complex)
+    upper = poles[poles.imag > 0]
+    if upper.size == 0:
+        raise ValueError("belt_mode: the system has no complex poles")
+    w_b = TAU * p.belt_frequency_Hz
+    return complex(upper[np.argmin(np.abs(np.abs(upper) - w_b))])
+
+
+def belt_mode_damping(d: VibrationDesign, f_v_Hz=None) -> dict[str, float]:
+    """First-order (modal) damping of the belt mode under the position PD and the viscous
+    compensation, the acceleration loop open.
+
+    The undamped belt mode has the shape phi = [-J_m*/J*, 1] (screw, motor) and the modal
+    inertia m_b = J_m* (1 + J_m*/J*).  Each damper in phase with a speed adds phi^T C phi:
+    the belt's own c_b (1 + J_m*/J*)^2, the screw's viscous friction c (J_m*/J*)^2, the
+    position loop's derivative on the motor encoder, K_d r Re H_f(j w_b), and the compensation
+    on the motor speed, -kappa c Re H_v(j w_b), with H(s) = w/(s + w) the first-order filters:
+    Re H(j w_b) = 1/(1 + (w_b/w)^2).  The damping ratio is the sum over 2 w_b m_b.
+
+    Returns the terms [N m s/rad] and ``zeta``; ``f_v_Hz`` overrides the design's
+    compensation filter (``math.inf``: the unfiltered speed)."""
+    d = _check_design(d, "belt_mode_damping")
+    p = d.axis
+    fv = d.compensation_filter_Hz if f_v_Hz is None else float(f_v_Hz)
+    if not fv > 0:
+        raise ValueError("belt_mode_damping: the filter frequency must be positive")
+    fb = p.belt_frequency_Hz
+    wb = TAU * fb
+    ratio = p.J_motor_star_kgm2 / p.J_star_kgm2
+    _, kd = position_gains(d)
+
+    def re_h(f):
+        return 1.0 if math.isinf(f) else 1.0 / (1.0 + (fb / f) ** 2)
+
+    terms = {"belt": p.c_belt_Nms_per_rad * (1 + ratio) ** 2,
+             "screw": p.c_Nms * ratio ** 2,
+             "derivative": kd * p.r_m_per_rad * re_h(d.derivative_filter_Hz),
+             "compensation": -d.viscous_compensation * p.c_Nms * re_h(fv)}
+    m_b = p.J_motor_star_kgm2 * (1 + ratio)
+    terms["zeta"] = sum(terms.values()) / (2 * wb * m_b)
+    return terms
+
+
+def speed_filter(f_Hz, f_v_Hz: float = 10.0) -> np.ndarray:
+    """H_v(j w) = w_v / (j w + w_v): the first-order low-pass on the encoder speed."""
+    f = _frequencies(f_Hz, "speed_filter")
+    if not f_v_Hz > 0:
+        raise ValueError("speed_filter: f_v_Hz must be positive")
+    return 1.0 / (1.0 + 1j * f / f_v_Hz)
+
+
+def setpoint_response(d: VibrationDesign, f_Hz, feedforward: str = "full", rigid: bool = False) -> np.ndarray:
+    """Complex x / x_ref of the closed loop (both loops) at ``f_Hz``.
+
+    ``feedforward``:
+
+    * ``"none"``: the set-point through the position loop only, G_xr;
+    * ``"inertia"``: plus its acceleration through the axis's inertia as a torque,
+      m s^2 X_ref (and the balance spring's k_pn r X_ref on z): G_xr + G_xT (m s^2 + k_pn r);
+    * ``"full"``: as the virtual platform's controller does, also subtracted from the
+      acceleration loop's input as the accelerometer would see it, which adds C_a(s) s^2 X_ref
+      to the torque: G_xr + G_xT ((m + C_a) s^2 + k_pn r).
+
+    G are the closed loop's responses (:func:`rigtools.design.vibration.closed_loop`)."""
+    d = _check_design(d, "setpoint_response")
+    f = _frequencies(f_Hz, "setpoint_response")
+    if feedforward not in ("none", "inertia", "full"):
+        raise ValueError(f"setpoint_response: feedforward must be 'none', 'inertia' or 'full', got {feedforward!r}")
+    cl = closed_loop(d, rigid=rigid)
+    s = 1j * TAU * f
+    g_r = np.ravel(cl[1, 1](s))
+    if feedforward == "none":
+        return g_r
+    p = d.axis
+    g_t = np.ravel(cl[1, 2](s))
+    m = p.J_total_kgm2 / p.r_m_per_rad
+    ca = np.ravel(acceleration_controller(d)(s)) if (feedforward == "full" and d.mu_Nm_per_m_s2) else 0.0
+    return g_r + g_t * ((m + ca) * s * s + p.balance_stiffness_N_per_m * p.r_m_per_rad)
+
+
+def quasi_static_error(d: VibrationDesign, x_ref: Callable, t, share: float = 0.0,
+                       friction: Friction | None = None) -> np.ndarray:
+    """The tracking error [m] of a slow move in sliding, where the position loop's stiffness alone
+    holds the uncompensated friction: e = x - x_ref = -(1 - share) T_f(omega_ref) / (K_p + k_pn r),
+    omega_ref = x_ref' / r the set-point's screw speed."""
+    d = _check_design(d, "quasi_static_error")
+    p = d.axis
+    tt = np.asarray(t, dtype=float)
+    dl = 1e-4
+    w = (np.asarray(x_ref(tt + dl)) - np.asarray(x_ref(tt - dl))) / (2 * dl) / p.r_m_per_rad
+    kp, _ = position_gains(d)
+    k = kp + p.balance_stiffness_N_per_m * p.r_m_per_rad
+    fr = p.friction if friction is None else friction
+    return -(1.0 - share) * friction_torque(w, fr) / k
+
+
+def friction_disturbance_error(d: VibrationDesign, x_ref: Callable, t, share: float = 0.0,
+                               friction: Friction | None = None) -> np.ndarray:
+    """The tracking error [m] the linear design model predicts when the uncompensated friction
+    (1 - share) T_f, evaluated at the set-point's speed, acts as a known disturbance torque:
+    the response of ``closed_loop(d)`` from T_ext to x_m to -(1 - share) T_f(x_ref'/r),
+    simulated by python-control on the grid ``t`` (uniform, starting at rest).  With the
+    set-point fed forward exactly, that is the whole error of a linear axis; what it misses is
+    the friction at the axis's own speed -- sticking at the reversals."""
+    d = _check_design(d, "friction_disturbance_error")
+    tt = np.asarray(t, dtype=float)
+    if tt.ndim != 1 or tt.size < 3 or not np.all(np.diff(tt) > 0):
+        raise ValueError("friction_disturbance_error: t must be an increasing 1-D grid of at least 3 times")
+    p = d.axis
+    dl = 1e-4
+    w = (np.asarray(x_ref(tt + dl)) - np.asarray(x_ref(tt - dl))) / (2 * dl) / p.r_m_per_rad
+    fr = p.friction if friction is None else friction
+    u = -(1.0 - share) * friction_torque(w, fr)
+    cl = closed_loop(d)
+    G = cl[cl.output_labels.index("x_m"), cl.input_labels.index("T_ext")]
+    return np.asarray(ct.forced_response(G, T=tt, U=u).outputs).ravel()
+
+
+def describing_gain(friction: Friction, V_rad_per_s, n: int = 2048) -> np.ndarray:
+    """Describing function N(V) [N m s/rad] of the friction law at a sinusoidal screw speed of
+    amplitude V: the first Fourier coefficient of T_f(V sin phi) over V,
+    N(V) = (1/(pi V)) int_0^{2 pi} T_f(V sin phi) sin phi dphi.  For Coulomb + viscous,
+    4 T_c/(pi V) + c (the mean of the directions' levels)."""
+    V = np.atleast_1d(np.asarray(V_rad_per_s, dtype=float))
+    if not (np.all(np.isfinite(V)) and np.all(V > 0)):
+        raise ValueError("describing_gain: the speed amplitudes must be positive")
+    phi = (np.arange(n) + 0.5) * TAU / n
+    s = np.sin(phi)
+    T = friction_torque(np.outer(V, s), friction)
+    return (T * s).mean(axis=1) * 2.0 / V
+
+
+@dataclass(frozen=True)
+class LimitCycle:
+    """The describing-function prediction of an over-compensated axis's limit cycle."""
+
+    share: float
+    f_Hz: float
+    speed_rad_per_s: float
+    amplitude_m: float
+
+
+def limit_cycle_prediction(d: VibrationDesign, share: float, friction: Friction | None = None) -> LimitCycle:
+    """The hunting of an axis whose friction compensation is ``share`` > 1 times the friction.
+
+    At the position loop's slow poles the net friction (1 - share) T_f is a negative friction.
+    With the acceleration loop's virtual mass (R ~ mu) the travel obeys
+    (m + mu) x'' + K_d x' + K_p x = (share - 1) T_f(x'/r), and a sinusoid x = X sin(w t) of
+    screw speed V = w X / r balances it when (harmonic balance)
+
+        w^2 = K_p / (m + mu),     K_d r = (share - 1) N(V),
+
+    N the describing function of T_f.  Returns frequency, speed amplitude and travel
+    amplitude of the one stable solution (the larger V: there N falls with V)."""
+    d = _check_design(d, "limit_cycle_prediction")
+    if not share > 1:
+        raise ValueError(f"limit_cycle_prediction: a limit cycle needs share > 1, got {share!r}")
+    p = d.axis
+    fr = p.friction if friction is None else friction
+    r = p.r_m_per_rad
+    m = p.J_total_kgm2 / r
+    kp, kd = position_gains(d)
+    w = math.sqrt((kp + p.balance_stiffness_N_per_m * r) / (m + d.mu_Nm_per_m_s2))
+    target = kd * r / (share - 1.0)
+    V = np.geomspace(1e-2, 1e3, 4000)
+    N = describing_gain(fr, V)
+    above = np.nonzero(N > target)[0]
+    if above.size == 0:
+        raise ValueError("limit_cycle_prediction: no limit cycle, the position loop damps the friction")
+    i = above[-1]
+    if i + 1 >= V.size:
+        raise ValueError("limit_cycle_prediction: no limit cycle below 1000 rad/s")
+    # interpolate the crossing on log V
+    lv = np.interp(target, [N[i + 1], N[i]], [math.log(V[i + 1]), math.log(V[i])])
+    Vc = math.exp(lv)
+    return LimitCycle(float(share), w / TAU, Vc, Vc * r / w)

@@ -1,12 +1,12 @@
-"""Figures and small analyses of the chapter "Friction compensation and position control"
-(paper Sections V.B, V.C and Fig. 10).
+"""Figures of the chapter "Friction compensation and position control" (paper Sections V.B,
+V.C and Fig. 10).
 
-The chapter's helper module: the closed forms it derives (the placed poles of the
-position loop and what its filters make of them, the position loop's own
-transmissibility, the virtual mass of the acceleration loop, the belt mode's
-damping under the viscous compensation, the describing function of an
-over-compensated axis) and the figures drawn from them and from the virtual
-platform.  House style of :mod:`rigtools.figures.style`: the design model is the
+The closed forms they draw (the placed poles of the position loop and what its filters
+make of them, the position loop's own transmissibility, the virtual mass of the
+acceleration loop, the belt mode's damping under the viscous compensation, the describing
+function of an over-compensated axis) are the design's, :mod:`rigtools.design.vibration`;
+the virtual platform's runs are the chapter's (:mod:`rigtools.chapters.ch13_friction_compensation_position`)
+and arrive here as arguments.  House style of :mod:`rigtools.figures.style`: the design model is the
 nominal model (``COLORS["nominal"]``), a closed form or an approximation of it
 ``COLORS["approximate"]`` (dashed), the virtual platform's runs "measured"
 (black) or, several of them, the colour cycle.
@@ -16,41 +16,25 @@ Units: SI inside; travel in mm and torque in N m on the figures.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Callable, Mapping
+from typing import Mapping
 
-import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 from matplotlib.ticker import FuncFormatter, NullFormatter
 
-from rigtools.figures.style import COLORS, LINESTYLES, PlotHandle
+from rigtools.design.compensation import compensation_torque
+from rigtools.design.vibration import (LimitCycle, VibrationDesign, belt_mode, belt_mode_damping, closed_loop,
+                                       paper_design, placed_poles, position_loop_transmissibility,
+                                       rigid_loop_polynomial, setpoint_response, speed_filter, virtual_mass_poles)
 from rigtools.figures.platform import frequency_response
-from rigtools.physics.friction import friction_torque
+from rigtools.figures.style import COLORS, LINESTYLES, PlotHandle
 from rigtools.physics.axis import AxisParameters
-from rigtools.physics.friction import Friction
-from rigtools.design.vibration import VibrationDesign, acceleration_controller, closed_loop, paper_design, position_gains
+from rigtools.physics.friction import Friction, friction_torque
+from rigtools.rigs.platform import AXES
+from rigtools.virtual_rig.campaign import compensation_for, tracking_error_m
 
 __all__ = [
-    "placed_poles",
-    "rigid_loop_polynomial",
-    "position_loop_transmissibility",
-    "virtual_mass_poles",
-    "belt_mode",
-    "belt_mode_damping",
-    "speed_filter",
-    "setpoint_response",
-    "quasi_static_error",
-    "friction_disturbance_error",
-    "COMPENSATION_SPEEDS",
-    "simulate",
-    "describing_gain",
-    "limit_cycle_prediction",
-    "LimitCycle",
-    "slow_move_reference",
-    "hold_reference",
-    "error_stats",
     "plot_speed_filter",
     "plot_compensation_near_zero",
     "plot_belt_damping",
@@ -91,343 +75,6 @@ def _log_frequency(ax, f_range):
 
 def _band(ax, lo=3.0, hi=10.0, label=None):
     ax.axvspan(lo, hi, color="#eeeeee", zorder=0, lw=0, label=label)
-
-
-# --- the position loop (Section V.C) ------------------------------------------------------------
-
-def placed_poles(d: VibrationDesign) -> np.ndarray:
-    """The poles pole placement asks for: the roots of s^2 + 2 zeta w_n s + w_n^2,
-    -w_n (zeta -+ sqrt(zeta^2 - 1)) [rad/s], sorted by magnitude (paper Sec. V.C)."""
-    d = _check_design(d, "placed_poles")
-    w, z = TAU * d.position_Hz, d.position_damping
-    return np.sort_complex(np.roots([1.0, 2 * z * w, w * w]).astype(complex))
-
-
-def rigid_loop_polynomial(d: VibrationDesign) -> np.ndarray:
-    """Characteristic polynomial (coefficients, highest power first) of the rigid axis under
-    the position PD and the viscous compensation, with the filters the design has.
-
-    On the screw, J_tot s^2 Theta + c s Theta = T with
-
-        T = (K_p + K_d w_f s/(s + w_f)) (X_ref - r Theta) + kappa c w_v/(s + w_v) s Theta
-
-    (derivative filtered at w_f, the compensation's encoder speed at w_v, share kappa);
-    times (s + w_v)(s + w_f):
-
-        J s^2 (s+w_v)(s+w_f) + c s [(s+w_v) - kappa w_v] (s+w_f)
-          + r K_p (s+w_v)(s+w_f) + r K_d w_f s (s+w_v)   (+ k_pn r^2 (s+w_v)(s+w_f) on z).
-
-    With kappa = 1 the viscous term is c s^2 (s + w_f): a residual that acts as an extra
-    inertia c / w_v below w_v.  Without the compensation (``viscous_compensation = 0``) the
-    design has no w_v and the polynomial is cubic.
-    """
-    d = _check_design(d, "rigid_loop_polynomial")
-    p = d.axis
-    r, J, c = p.r_m_per_rad, p.J_total_kgm2, p.c_Nms
-    kp, kd = position_gains(d)
-    kpn = p.balance_stiffness_N_per_m * r * r
-    wf = TAU * d.derivative_filter_Hz
-    P = np.polynomial.polynomial
-    s = np.array([0.0, 1.0])
-    sf = np.array([wf, 1.0])
-    if d.viscous_compensation:
-        wv = TAU * d.compensation_filter_Hz
-        sv = np.array([wv, 1.0])
-        k = d.viscous_compensation
-        terms = [
-            J * P.polymul(P.polymul([0, 0, 1.0], sv), sf),
-            c * P.polymul(P.polymul(s, [wv - k * wv, 1.0]), sf),
-            (r * kp + kpn) * P.polymul(sv, sf),
-            r * kd * wf * P.polymul(s, sv),
-        ]
-    else:
-        terms = [J * P.polymul([0, 0, 1.0], sf), c * P.polymul(s, sf), (r * kp + kpn) * sf, r * kd * wf * s]
-    out = np.zeros(max(len(t) for t in terms))
-    for t in terms:
-        out[:len(t)] += t
-    return out[::-1] / out[-1]
-
-
-def position_loop_transmissibility(p: AxisParameters, f_Hz, position_Hz: float = 2.0,
-                                   damping: float = 1.1) -> np.ndarray:
-    """|a_top / a_b| of the rigid axis under the position PD alone (viscous friction compensated):
-
-        T_p(s) = (rho s^2 + 2 zeta w_n s + w_n^2) / (s^2 + 2 zeta w_n s + w_n^2),
-        rho = J_rot / J_tot = (J_screw + J_motor) / J_tot,
-
-    from J_tot s^2 Theta = -(K_d s + K_p) r Theta - M r A_b and a_top = a_b + r s^2 Theta.
-    ``position_Hz = 0`` gives the drive-off plateau rho."""
-    f = _frequencies(f_Hz, "position_loop_transmissibility")
-    if not (position_Hz >= 0 and damping >= 0):
-        raise ValueError("position_loop_transmissibility: position_Hz and damping must be non-negative")
-    rho = (p.J_screw_kgm2 + p.J_motor_star_kgm2) / p.J_total_kgm2
-    s = 1j * TAU * f
-    w = TAU * position_Hz
-    return np.abs((rho * s * s + 2 * damping * w * s + w * w) / (s * s + 2 * damping * w * s + w * w))
-
-
-def virtual_mass_poles(d: VibrationDesign) -> np.ndarray:
-    """The position loop's poles with the acceleration loop closed, at low frequency, where
-    R(s) ~ mu: the torque per travel acceleration grows from m = J_tot/r to m + mu, so
-
-        (m + mu) s^2 + K_d s + K_p (+ k_pn r) = 0,
-        w' = w_n sqrt(m / (m + mu)),  zeta' = zeta sqrt(m / (m + mu))."""
-    d = _check_design(d, "virtual_mass_poles")
-    p = d.axis
-    m = p.J_total_kgm2 / p.r_m_per_rad
-    kp, kd = position_gains(d)
-    k = kp + p.balance_stiffness_N_per_m * p.r_m_per_rad
-    return np.sort_complex(np.roots([m + d.mu_Nm_per_m_s2, kd, k]).astype(complex))
-
-
-def belt_mode(system: ct.StateSpace, p: AxisParameters) -> complex:
-    """The closed-loop pole of ``system`` nearest the axis's belt mode (upper half plane)."""
-    poles = np.asarray(system.poles(), dtype=complex)
-    upper = poles[poles.imag > 0]
-    if upper.size == 0:
-        raise ValueError("belt_mode: the system has no complex poles")
-    w_b = TAU * p.belt_frequency_Hz
-    return complex(upper[np.argmin(np.abs(np.abs(upper) - w_b))])
-
-
-def belt_mode_damping(d: VibrationDesign, f_v_Hz=None) -> dict[str, float]:
-    """First-order (modal) damping of the belt mode under the position PD and the viscous
-    compensation, the acceleration loop open.
-
-    The undamped belt mode has the shape phi = [-J_m*/J*, 1] (screw, motor) and the modal
-    inertia m_b = J_m* (1 + J_m*/J*).  Each damper in phase with a speed adds phi^T C phi:
-    the belt's own c_b (1 + J_m*/J*)^2, the screw's viscous friction c (J_m*/J*)^2, the
-    position loop's derivative on the motor encoder, K_d r Re H_f(j w_b), and the compensation
-    on the motor speed, -kappa c Re H_v(j w_b), with H(s) = w/(s + w) the first-order filters:
-    Re H(j w_b) = 1/(1 + (w_b/w)^2).  The damping ratio is the sum over 2 w_b m_b.
-
-    Returns the terms [N m s/rad] and ``zeta``; ``f_v_Hz`` overrides the design's
-    compensation filter (``math.inf``: the unfiltered speed)."""
-    d = _check_design(d, "belt_mode_damping")
-    p = d.axis
-    fv = d.compensation_filter_Hz if f_v_Hz is None else float(f_v_Hz)
-    if not fv > 0:
-        raise ValueError("belt_mode_damping: the filter frequency must be positive")
-    fb = p.belt_frequency_Hz
-    wb = TAU * fb
-    ratio = p.J_motor_star_kgm2 / p.J_star_kgm2
-    _, kd = position_gains(d)
-
-    def re_h(f):
-        return 1.0 if math.isinf(f) else 1.0 / (1.0 + (fb / f) ** 2)
-
-    terms = {"belt": p.c_belt_Nms_per_rad * (1 + ratio) ** 2,
-             "screw": p.c_Nms * ratio ** 2,
-             "derivative": kd * p.r_m_per_rad * re_h(d.derivative_filter_Hz),
-             "compensation": -d.viscous_compensation * p.c_Nms * re_h(fv)}
-    m_b = p.J_motor_star_kgm2 * (1 + ratio)
-    terms["zeta"] = sum(terms.values()) / (2 * wb * m_b)
-    return terms
-
-
-def speed_filter(f_Hz, f_v_Hz: float = 10.0) -> np.ndarray:
-    """H_v(j w) = w_v / (j w + w_v): the first-order low-pass on the encoder speed."""
-    f = _frequencies(f_Hz, "speed_filter")
-    if not f_v_Hz > 0:
-        raise ValueError("speed_filter: f_v_Hz must be positive")
-    return 1.0 / (1.0 + 1j * f / f_v_Hz)
-
-
-def setpoint_response(d: VibrationDesign, f_Hz, feedforward: str = "full", rigid: bool = False) -> np.ndarray:
-    """Complex x / x_ref of the closed loop (both loops) at ``f_Hz``.
-
-    ``feedforward``:
-
-    * ``"none"``: the set-point through the position loop only, G_xr;
-    * ``"inertia"``: plus its acceleration through the axis's inertia as a torque,
-      m s^2 X_ref (and the balance spring's k_pn r X_ref on z): G_xr + G_xT (m s^2 + k_pn r);
-    * ``"full"``: as the virtual platform's controller does, also subtracted from the
-      acceleration loop's input as the accelerometer would see it, which adds C_a(s) s^2 X_ref
-      to the torque: G_xr + G_xT ((m + C_a) s^2 + k_pn r).
-
-    G are the closed loop's responses (:func:`rigtools.design.vibration.closed_loop`)."""
-    d = _check_design(d, "setpoint_response")
-    f = _frequencies(f_Hz, "setpoint_response")
-    if feedforward not in ("none", "inertia", "full"):
-        raise ValueError(f"setpoint_response: feedforward must be 'none', 'inertia' or 'full', got {feedforward!r}")
-    cl = closed_loop(d, rigid=rigid)
-    s = 1j * TAU * f
-    g_r = np.ravel(cl[1, 1](s))
-    if feedforward == "none":
-        return g_r
-    p = d.axis
-    g_t = np.ravel(cl[1, 2](s))
-    m = p.J_total_kgm2 / p.r_m_per_rad
-    ca = np.ravel(acceleration_controller(d)(s)) if (feedforward == "full" and d.mu_Nm_per_m_s2) else 0.0
-    return g_r + g_t * ((m + ca) * s * s + p.balance_stiffness_N_per_m * p.r_m_per_rad)
-
-
-def quasi_static_error(d: VibrationDesign, x_ref: Callable, t, share: float = 0.0,
-                       friction: Friction | None = None) -> np.ndarray:
-    """The tracking error [m] of a slow move in sliding, where the position loop's stiffness alone
-    holds the uncompensated friction: e = x - x_ref = -(1 - share) T_f(omega_ref) / (K_p + k_pn r),
-    omega_ref = x_ref' / r the set-point's screw speed."""
-    d = _check_design(d, "quasi_static_error")
-    p = d.axis
-    tt = np.asarray(t, dtype=float)
-    dl = 1e-4
-    w = (np.asarray(x_ref(tt + dl)) - np.asarray(x_ref(tt - dl))) / (2 * dl) / p.r_m_per_rad
-    kp, _ = position_gains(d)
-    k = kp + p.balance_stiffness_N_per_m * p.r_m_per_rad
-    fr = p.friction if friction is None else friction
-    return -(1.0 - share) * friction_torque(w, fr) / k
-
-
-def friction_disturbance_error(d: VibrationDesign, x_ref: Callable, t, share: float = 0.0,
-                               friction: Friction | None = None) -> np.ndarray:
-    """The tracking error [m] the linear design model predicts when the uncompensated friction
-    (1 - share) T_f, evaluated at the set-point's speed, acts as a known disturbance torque:
-    the response of ``closed_loop(d)`` from T_ext to x_m to -(1 - share) T_f(x_ref'/r),
-    simulated by python-control on the grid ``t`` (uniform, starting at rest).  With the
-    set-point fed forward exactly, that is the whole error of a linear axis; what it misses is
-    the friction at the axis's own speed -- sticking at the reversals."""
-    d = _check_design(d, "friction_disturbance_error")
-    tt = np.asarray(t, dtype=float)
-    if tt.ndim != 1 or tt.size < 3 or not np.all(np.diff(tt) > 0):
-        raise ValueError("friction_disturbance_error: t must be an increasing 1-D grid of at least 3 times")
-    p = d.axis
-    dl = 1e-4
-    w = (np.asarray(x_ref(tt + dl)) - np.asarray(x_ref(tt - dl))) / (2 * dl) / p.r_m_per_rad
-    fr = p.friction if friction is None else friction
-    u = -(1.0 - share) * friction_torque(w, fr)
-    cl = closed_loop(d)
-    G = cl[cl.output_labels.index("x_m"), cl.input_labels.index("T_ext")]
-    return np.asarray(ct.forced_response(G, T=tt, U=u).outputs).ravel()
-
-
-#: The speed the compensation reads, as the virtual platform's ``reference_fallback_rad_per_s``:
-#: the filtered encoder speed only; the set-point's speed where the encoder's is below the
-#: virtual platform's default fallback (0.5 rad/s; None: that default); the set-point's speed only
-#: (a pure feedforward).
-COMPENSATION_SPEEDS = {"measured": 0.0, "blended": None, "set-point": math.inf}
-
-
-def simulate(name: str = "x", duration_s: float = 8.0, x_ref: Callable | None = None, base: Callable | None = None,
-             share: float | None = 1.0, speed: str = "blended", seed: int = 1, design: VibrationDesign | None = None,
-             friction: Friction | None = None):
-    """One run of the virtual platform's axis ``name`` under the paper's design (or ``design``).
-
-    ``share`` times the identified friction compensation
-    (:func:`rigtools.virtual_rig.campaign.compensation_for`; 0: none at all; None: only the design's
-    linear viscous compensation) read at the speed ``speed`` (a key of
-    :data:`COMPENSATION_SPEEDS`); ``friction`` replaces the axis's friction law in the hardware."""
-    from rigtools.virtual_rig.platform import PlatformHardware, VirtualPlatformAxis
-    from rigtools.virtual_rig.campaign import compensation_for
-    from rigtools.rigs.platform import axis
-
-    if speed not in COMPENSATION_SPEEDS:
-        raise ValueError(f"simulate: speed must be one of {list(COMPENSATION_SPEEDS)}, got {speed!r}")
-    d = paper_design(name) if design is None else design
-    comp = None if share is None else compensation_for(name, share=share)
-    fallback = COMPENSATION_SPEEDS[speed]
-    extra = {} if fallback is None else {"reference_fallback_rad_per_s": fallback}
-    sim = VirtualPlatformAxis(PlatformHardware(axis(name), friction=friction), d, comp, seed=seed, **extra)
-    return sim.run(duration_s, base=base, x_ref=x_ref)
-
-
-# --- over-compensation: the describing function ----------------------------------------------------
-
-def describing_gain(friction: Friction, V_rad_per_s, n: int = 2048) -> np.ndarray:
-    """Describing function N(V) [N m s/rad] of the friction law at a sinusoidal screw speed of
-    amplitude V: the first Fourier coefficient of T_f(V sin phi) over V,
-    N(V) = (1/(pi V)) int_0^{2 pi} T_f(V sin phi) sin phi dphi.  For Coulomb + viscous,
-    4 T_c/(pi V) + c (the mean of the directions' levels)."""
-    V = np.atleast_1d(np.asarray(V_rad_per_s, dtype=float))
-    if not (np.all(np.isfinite(V)) and np.all(V > 0)):
-        raise ValueError("describing_gain: the speed amplitudes must be positive")
-    phi = (np.arange(n) + 0.5) * TAU / n
-    s = np.sin(phi)
-    T = friction_torque(np.outer(V, s), friction)
-    return (T * s).mean(axis=1) * 2.0 / V
-
-
-@dataclass(frozen=True)
-class LimitCycle:
-    """The describing-function prediction of an over-compensated axis's limit cycle."""
-
-    share: float
-    f_Hz: float
-    speed_rad_per_s: float
-    amplitude_m: float
-
-
-def limit_cycle_prediction(d: VibrationDesign, share: float, friction: Friction | None = None) -> LimitCycle:
-    """The hunting of an axis whose friction compensation is ``share`` > 1 times the friction.
-
-    At the position loop's slow poles the net friction (1 - share) T_f is a negative friction.
-    With the acceleration loop's virtual mass (R ~ mu) the travel obeys
-    (m + mu) x'' + K_d x' + K_p x = (share - 1) T_f(x'/r), and a sinusoid x = X sin(w t) of
-    screw speed V = w X / r balances it when (harmonic balance)
-
-        w^2 = K_p / (m + mu),     K_d r = (share - 1) N(V),
-
-    N the describing function of T_f.  Returns frequency, speed amplitude and travel
-    amplitude of the one stable solution (the larger V: there N falls with V)."""
-    d = _check_design(d, "limit_cycle_prediction")
-    if not share > 1:
-        raise ValueError(f"limit_cycle_prediction: a limit cycle needs share > 1, got {share!r}")
-    p = d.axis
-    fr = p.friction if friction is None else friction
-    r = p.r_m_per_rad
-    m = p.J_total_kgm2 / r
-    kp, kd = position_gains(d)
-    w = math.sqrt((kp + p.balance_stiffness_N_per_m * r) / (m + d.mu_Nm_per_m_s2))
-    target = kd * r / (share - 1.0)
-    V = np.geomspace(1e-2, 1e3, 4000)
-    N = describing_gain(fr, V)
-    above = np.nonzero(N > target)[0]
-    if above.size == 0:
-        raise ValueError("limit_cycle_prediction: no limit cycle, the position loop damps the friction")
-    i = above[-1]
-    if i + 1 >= V.size:
-        raise ValueError("limit_cycle_prediction: no limit cycle below 1000 rad/s")
-    # interpolate the crossing on log V
-    lv = np.interp(target, [N[i + 1], N[i]], [math.log(V[i + 1]), math.log(V[i])])
-    Vc = math.exp(lv)
-    return LimitCycle(float(share), w / TAU, Vc, Vc * r / w)
-
-
-# --- references and run statistics ---------------------------------------------------------------
-
-def slow_move_reference(amplitude_m: float = 0.020, f_Hz: float = 0.25) -> Callable:
-    """x_ref(t) = X (1 - cos w t): a sinusoid of amplitude X about X that starts at rest
-    (a reversal) at t = 0, so that the run starts without a step of speed."""
-    if not (amplitude_m > 0 and f_Hz > 0):
-        raise ValueError("slow_move_reference: amplitude_m and f_Hz must be positive")
-    w = TAU * f_Hz
-
-    def ref(t):
-        return amplitude_m * (1.0 - np.cos(w * np.asarray(t, dtype=float)))
-    return ref
-
-
-def hold_reference(amplitude_m: float = 0.020, move_s: float = 2.0) -> Callable:
-    """A move of 2 X in ``move_s`` (half a cosine), then a hold at 2 X."""
-    if not (amplitude_m > 0 and move_s > 0):
-        raise ValueError("hold_reference: amplitude_m and move_s must be positive")
-    w = math.pi / move_s
-
-    def ref(t):
-        tt = np.clip(np.asarray(t, dtype=float), 0.0, move_s)
-        return amplitude_m * (1.0 - np.cos(w * tt))
-    return ref
-
-
-def error_stats(run, t0: float = 0.0, t1: float | None = None) -> dict[str, float]:
-    """rms, largest and peak-to-peak tracking error [mm] (encoder less set-point) of a
-    virtual-platform run between ``t0`` and ``t1`` [s]."""
-    t = np.asarray(run.time)
-    m = (t >= t0) & (t <= (t[-1] if t1 is None else t1))
-    if np.count_nonzero(m) < 10:
-        raise ValueError("error_stats: fewer than 10 samples in the window")
-    e = 1e3 * (np.asarray(run.x_encoder) - np.asarray(run.x_ref))[m]
-    return {"rms_mm": float(np.sqrt(np.mean(e ** 2))), "max_mm": float(np.max(np.abs(e))),
-            "ptp_mm": float(np.ptp(e)), "mean_mm": float(np.mean(e))}
 
 
 # --- figures ---------------------------------------------------------------------------------
@@ -474,9 +121,6 @@ def plot_compensation_near_zero(friction: Friction, v_band_rad_per_s: float = 0.
     twice it).
 
     Returns a PlotHandle with ``lines`` = (law positive, law negative, ramp, dead band)."""
-    from rigtools.virtual_rig.campaign import compensation_for
-    from rigtools.design.compensation import compensation_torque
-
     if not (v_band_rad_per_s > 0 and dead_band_rad_per_s > 0 and v_max > 2 * dead_band_rad_per_s):
         raise ValueError("plot_compensation_near_zero: the bands must be positive and below v_max / 2")
     fig, ax = _new(ax)
@@ -507,7 +151,6 @@ def plot_compensation_near_zero(friction: Friction, v_band_rad_per_s: float = 0.
 
 
 def _axes_by_friction():
-    from rigtools.rigs.platform import AXES
     return {k: q.friction for k, q in AXES.items()}
 
 
@@ -805,8 +448,6 @@ def plot_circle(runs: Mapping[str, tuple], axes=None, t0: float = 3.0) -> PlotHa
 
     Returns a PlotHandle with ``axes`` = (path, error) and ``lines`` = (set-point, then each
     case's path), then each case's error line."""
-    from rigtools.virtual_rig.campaign import tracking_error_m
-
     if not runs:
         raise ValueError("plot_circle: no runs to draw")
     if axes is None:

@@ -18,7 +18,7 @@ from rigtools.figures.style import COLORS, PlotHandle
 from rigtools.physics.axis import open_loop_transmissibility
 from rigtools.virtual_rig.campaign import PAPER_RESULTS, TestResult, tracking_error_m
 from rigtools.rigs.platform import axis
-from rigtools.design.vibration import VibrationDesign, _freqresp, closed_loop, loop_gain, paper_design, regulator, sensitivity, transmissibility
+from rigtools.design.vibration import VibrationDesign, closed_loop, freqresp, loop_gain, paper_design, regulator, sensitivity, transmissibility
 
 __all__ = ["plot_regulator", "plot_sensitivity", "plot_transmissibility", "sensitivity_explorer",
            "notch_explorer", "plot_position_tracking", "plot_acceleration_spectra", "plot_dwell_isolation",
@@ -100,7 +100,7 @@ def plot_transmissibility(designs: dict[str, VibrationDesign] | None = None, ax=
     if open_loop:
         d0 = next(iter(designs.values()))
         T0 = open_loop_transmissibility(d0.axis)
-        l, = ax.plot(f_Hz, _db(_freqresp(T0, f_Hz) if hasattr(T0, "A") else
+        l, = ax.plot(f_Hz, _db(freqresp(T0, f_Hz) if hasattr(T0, "A") else
                                np.array([T0(1j * 2 * np.pi * f) for f in f_Hz])),
                      color="#808080", ls="--", lw=1.2, label="drive off")
         lines.append(l)

@@ -42,7 +42,7 @@ from rigtools.virtual_rig.platform import (PlatformHardware, PlatformRun, Sensor
                                     circle_reference, sine_base, sweep_base)
 
 __all__ = ["TestSpec", "TESTS", "TestResult", "run_test", "run_campaign", "tone_amplitude",
-           "sweep_isolation", "dwell_isolation", "tracking_error_m", "compensation_for", "CIRCLE_RADIUS_M", "CIRCLE_PERIOD_S",
+           "sweep_isolation", "dwell_isolation", "tracking_error_m", "compensation_for", "hardware_for", "CIRCLE_RADIUS_M", "CIRCLE_PERIOD_S",
            "PAPER_RESULTS"]
 
 CIRCLE_RADIUS_M = 0.075
@@ -145,7 +145,7 @@ def run_test(number: int, design: Callable[[str], VibrationDesign] = paper_desig
     if number not in TESTS:
         raise ValueError(f"run_test: the paper has tests 1-4, not {number!r}")
     spec = TESTS[number]
-    hw = hardware or (lambda a: _hardware_for(design(a)))
+    hw = hardware or (lambda a: hardware_for(design(a)))
     if spec.kind == "sine":
         base = sine_base(spec.f_Hz, spec.amplitude_m_per_s2)
     else:
@@ -177,9 +177,19 @@ def run_test(number: int, design: Callable[[str], VibrationDesign] = paper_desig
                       sweep, float(iso_true), iso_rms)
 
 
-def _hardware_for(d: VibrationDesign) -> PlatformHardware:
+def hardware_for(d: VibrationDesign) -> PlatformHardware:
     """The axis of design ``d`` with the accelerometer conditioning the design specifies (the
-    conditioning is electronics, part of a design; the motor, screw, belt and stroke are not)."""
+    conditioning is electronics, part of a design; the motor, screw, belt and stroke are not).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+
+    Returns
+    -------
+    PlatformHardware
+    """
     return PlatformHardware(d.axis, sensors=Sensors(conditioning=d.conditioning))
 
 
@@ -196,7 +206,7 @@ def dwell_isolation(design=improved_design, name: str = "y", f_Hz=tuple(range(1,
     out = []
     for f in f_Hz:
         A = min(amplitude, (2 * np.pi * f) ** 2 * table_stroke_m)
-        sim = VirtualPlatformAxis(_hardware_for(design(name)), design(name), compensation_for(name), seed=seed)
+        sim = VirtualPlatformAxis(hardware_for(design(name)), design(name), compensation_for(name), seed=seed)
         run = sim.run(6.0, base=sine_base(f, A))
         m = _settled(run)
         out.append((f, tone_amplitude(run.time[m], run.base[m], f) / tone_amplitude(run.time[m], run.top[m], f),

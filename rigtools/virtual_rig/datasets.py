@@ -9,14 +9,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from rigtools.records import Record, save_record
-from rigtools.physics.linkage import TABLE_6_1
+from rigtools.design.vibration import paper_design
+from rigtools.physics.friction import Friction
+from rigtools.records import Record, make_record, save_record
+from rigtools.rigs.platform import axis
+from rigtools.rigs.shaker import TABLE_6_1
 from rigtools.virtual_rig.components import inverter_experiment, potentiometer_calibration
 from rigtools.virtual_rig.shaker import Accelerometer, VirtualShaker
 from rigtools.virtual_rig.mount import DASHPOT_RIG, ROLL_DAMPER_RIG, SECOND_MODE_RIG, STIFFENING_RIG
 from rigtools.virtual_rig.frame import FrameRig, InverterMotor, ReferenceExciter
 from rigtools.virtual_rig.servo import ServoHardware, VirtualServo
 from rigtools.virtual_rig.platform_friction import FRICTION_CLEAN_RIG, FRICTION_OFFSET_RIG, FRICTION_X_RIG
+from rigtools.virtual_rig.campaign import TESTS, run_test
 from rigtools.virtual_rig.platform import PlatformHardware, VirtualPlatformAxis, sweep_base
 from rigtools.virtual_rig.platform_axis import (axis_belt_record, axis_clean_record, axis_stribeck_record, axis_x_record,
                             axis_z_balance_record)
@@ -38,11 +42,6 @@ def _isolation_record(title: str, seed: int, f1_Hz: float = 10.0, **planted) -> 
     6 m/s^2 over 7.5 s (8 s recorded), the axis's friction reduced to the viscous part the design
     compensates, a 0.5 mN m torque ripple, the default accelerometers; ``planted`` goes to the
     hardware (resonance_Hz, extra_delay_s, torque_limit_Nm, sensor_filter_Hz)."""
-    from rigtools.physics.friction import Friction
-    from rigtools.rigs.platform import axis
-    from rigtools.design.vibration import paper_design
-    from rigtools.records import make_record
-
     p = axis("y")
     c = p.c_Nms
     hw = PlatformHardware(p, friction=Friction(0.0, 0.0, c, 0.0, 0.0, c, p.friction.vs_rad_per_s),
@@ -55,9 +54,6 @@ def _isolation_record(title: str, seed: int, f1_Hz: float = 10.0, **planted) -> 
 
 def _isolation_friction_record(seed: int) -> Record:
     """The paper's test 4 on the virtual platform, friction and compensation as the campaign has them."""
-    from rigtools.virtual_rig.campaign import TESTS, run_test
-    from rigtools.records import make_record
-
     run = run_test(4, seed=seed).run
     return make_record("isolation", {"time [s]": run.time.round(6), "base [m/s^2]": run.base, "top [m/s^2]": run.top},
                        title=f"paper test 4 ({TESTS[4].title}) with the axis's friction and its compensation",

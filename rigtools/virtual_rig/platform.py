@@ -4,11 +4,11 @@ What is simulated (none of it is the book's design model, which is linear):
 
 * the axis: the two-inertia model of eq. (8) (:mod:`rigtools.physics.axis`)
   driven by the motor torque, with the lower base's acceleration a_b as the
-  inertial torque -M r a_b on the screw and, at the screw, a direction-dependent
-  Stribeck friction (:class:`rigtools.rigs.platform.Friction`) with static
-  friction: the linear part is stepped exactly (zero-order hold at 4 kHz), the
-  friction torque by a Karnopp stick-slip rule (the axis sticks when the torque
-  that would stop it is within the static level);
+  inertial torque -M r a_b on the screw and, at the screw, the direction-dependent
+  Stribeck friction of :mod:`rigtools.physics.friction` with static friction: the
+  linear part is stepped exactly (zero-order hold at 4 kHz, ``scipy.signal.cont2discrete``),
+  the friction torque by the stick rule :func:`rigtools.physics.friction.stick_rule`
+  (the axis sticks when the torque that would stop it is within the static level);
 * the sensors: the upper- and lower-base accelerometers through their signal
   conditioning (a 0.2 Hz AC coupling and a 60 Hz anti-alias low-pass, run at
   4 kHz), white noise and a 16-bit converter over +-50 m/s^2; the motor encoder
@@ -31,33 +31,26 @@ from typing import Callable
 
 import control as ct
 import numpy as np
-from scipy.linalg import expm
+from scipy import signal
 
-from rigtools.physics.axis import axis_state_space
-from rigtools.rigs.platform import ENCODER_COUNTS_PER_REV
-from rigtools.physics.friction import Friction
-from rigtools.physics.axis import AxisParameters
-from rigtools.physics.conditioning import Conditioning, conditioning
 from rigtools.design.vibration import VibrationDesign, discrete_controller, position_gains
+from rigtools.physics.axis import AxisParameters, axis_state_space
+from rigtools.physics.conditioning import Conditioning, conditioning
+from rigtools.physics.friction import Friction, stick_rule, stribeck_level
+from rigtools.rigs.platform import ENCODER_COUNTS_PER_REV
 
 __all__ = ["Sensors", "PlatformHardware", "PlatformRun", "VirtualPlatformAxis", "sine_base", "sweep_base",
-           "circle_reference", "stribeck_torque"]
+           "circle_reference"]
 
 TAU = 2 * math.pi
 N_SUB = 4
 
 
-def stribeck_torque(omega, f: Friction, c_linear: float = 0.0):
-    """Sliding friction torque [N m] at screw speed ``omega`` [rad/s] (zero at rest),
-    the direction-dependent law of :class:`Friction` less a linear part ``c_linear`` omega
-    already in the axis model."""
-    w = np.asarray(omega, dtype=float)
-    pos = w > 0
-    tc = np.where(pos, f.Tc_pos_Nm, f.Tc_neg_Nm)
-    ts = np.where(pos, f.Ts_pos_Nm, f.Ts_neg_Nm)
-    c = np.where(pos, f.c_pos_Nms, f.c_neg_Nms)
-    level = tc + (ts - tc) * np.exp(-(w / f.vs_rad_per_s) ** 2)
-    return np.sign(w) * level + (c - c_linear) * w
+def _sliding_friction(w: float, f: Friction, c_linear: float) -> float:
+    """The friction torque [N m] of a screw sliding at ``w`` [rad/s] (Python floats), less the linear
+    part ``c_linear`` w already in the axis model."""
+    tc, ts, c = f.direction(w > 0)
+    return math.copysign(stribeck_level(w, tc, ts, f.vs_rad_per_s, exp=math.exp), w) + (c - c_linear) * w
 
 
 @dataclass(frozen=True)
@@ -224,12 +217,9 @@ class VirtualPlatformAxis:
         if p.balance_stiffness_N_per_m:
             A[0, 2] -= p.balance_stiffness_N_per_m * r ** 2 / p.J_star_kgm2
         nx = 4
-        M = np.zeros((nx + 2, nx + 2))
-        M[:nx, :nx] = A * h
-        M[:nx, nx] = Bm * h
-        M[:nx, nx + 1] = Bs * h
-        E = expm(M)
-        Phi, Gm, Gs = E[:nx, :nx], E[:nx, nx], E[:nx, nx + 1]
+        Phi, G = signal.cont2discrete((A, np.column_stack([Bm, Bs]), np.zeros((1, nx)), np.zeros((1, 2))), h,
+                                      method="zoh")[:2]
+        Gm, Gs = G[:, 0], G[:, 1]
         g_fric = Gs[0]
         fr = hw.friction_law
         c_lin = p.c_Nms
@@ -348,20 +338,13 @@ class VirtualPlatformAxis:
                 x0 = Phi @ x + Gm * T + Gs * (-M_r * ab)
                 w = x[0]
                 if stuck or abs(w) <= v_eps:
-                    need = -x0[0] / g_fric
-                    ts = fr.Ts_pos_Nm if x0[0] > 0 else fr.Ts_neg_Nm
-                    if abs(need) <= ts:
-                        tf_ = need
-                        stuck = True
-                    else:
-                        tf_ = -math.copysign(ts, x0[0])
-                        stuck = False
+                    # at rest: the static level of the direction the screw is pushed
+                    stuck, tf_ = stick_rule(-x0[0] / g_fric, fr.direction(x0[0] > 0)[1])
                 else:
-                    tf_ = -float(stribeck_torque(w, fr, c_lin))
+                    tf_ = -_sliding_friction(float(w), fr, c_lin)
                     if (x0[0] + g_fric * tf_) * w < 0:      # would reverse: stop there if it can
-                        need = -x0[0] / g_fric
-                        ts = fr.Ts_pos_Nm if w > 0 else fr.Ts_neg_Nm
-                        if abs(need) <= ts:
+                        holds, need = stick_rule(-x0[0] / g_fric, fr.direction(w > 0)[1])
+                        if holds:
                             tf_, stuck = need, True
                 x = x0 + Gs * tf_
                 if stuck:

@@ -8,10 +8,10 @@ apart from the models the book teaches.  What it simulates:
   k_t and damping c_b (:class:`~rigtools.rigs.platform.AxisParameters`),
   or, for a rigid transmission, one inertia J* + J_m*;
 * **friction at the screw**: the direction-dependent Stribeck law of
-  :class:`~rigtools.rigs.platform.Friction` with its static level, by a
-  Karnopp stick-slip rule: a sliding screw that would cross zero speed within a
-  step stops, and a screw at rest stays there while the torque on it is within
-  the static friction of that direction;
+  :mod:`rigtools.physics.friction` (:func:`~rigtools.physics.friction.stribeck_level`)
+  with its static level, by the stick rule :func:`~rigtools.physics.friction.stick_rule`:
+  a sliding screw that would cross zero speed within a step stops, and a screw at rest
+  stays there while the torque on it is within the static friction of that direction;
 * optionally a spring on the upper base (the z axis's pneumatic balance) and a
   constant load force (an unbalanced weight, a cable);
 * **the integration**: symplectic Euler at a fine step (20 per controller
@@ -42,11 +42,11 @@ import control as ct
 import numpy as np
 from scipy import signal
 
-from rigtools.rigs.platform import ENCODER_COUNTS_PER_REV, SAMPLE_RATE_HZ, axis
-from rigtools.physics.friction import Friction
 from rigtools.physics.axis import AxisParameters
 from rigtools.physics.conditioning import Conditioning, conditioning
+from rigtools.physics.friction import DELTA, Friction, stick_rule, stribeck_level
 from rigtools.records import Record, make_record
+from rigtools.rigs.platform import ENCODER_COUNTS_PER_REV, SAMPLE_RATE_HZ, axis
 
 __all__ = ["Drive", "PositionController", "AxisHardware", "AxisRun", "HammerTest", "VirtualAxis",
            "NO_FRICTION", "multisine_reference", "chirp_reference", "random_reference", "traverse_reference",
@@ -303,8 +303,7 @@ class _Mechanics:
         self.k = p.k_belt_Nm_per_rad
         self.cb = p.c_belt_Nms_per_rad
         f = hw.friction_law
-        self.fr = (f.Tc_pos_Nm, f.Ts_pos_Nm, f.c_pos_Nms, f.Tc_neg_Nm, f.Ts_neg_Nm, f.c_neg_Nms,
-                   1.0 / f.vs_rad_per_s ** 2)
+        self.fr = (f.Tc_pos_Nm, f.Ts_pos_Nm, f.c_pos_Nms, f.Tc_neg_Nm, f.Ts_neg_Nm, f.c_neg_Nms, f.vs_rad_per_s)
         self.kspring = hw.spring * r * r                     # N m/rad at the screw
         self.qrest = hw.spring_rest_m / r
         self.tload = hw.load_N * r
@@ -313,10 +312,11 @@ class _Mechanics:
         self.torque = 0.0                                    # applied motor torque
 
     def friction(self, w):
-        tcp, tsp, cp, tcn, tsn, cn, ivs2 = self.fr
+        """The sliding friction torque [N m] at screw speed ``w`` [rad/s] (a float, not zero)."""
+        tcp, tsp, cp, tcn, tsn, cn, vs = self.fr
         if w > 0:
-            return tcp + (tsp - tcp) * math.exp(-w * w * ivs2) + cp * w
-        return -(tcn + (tsn - tcn) * math.exp(-w * w * ivs2)) + cn * w
+            return stribeck_level(w, tcp, tsp, vs, DELTA, math.exp) + cp * w
+        return -stribeck_level(w, tcn, tsn, vs, DELTA, math.exp) + cn * w
 
     def advance(self, t_cmd, n_sub, h, alpha, t_ext=None, accel=None, offset=0):
         """Step ``n_sub`` fine steps of ``h`` with the torque moving toward ``t_cmd`` by ``alpha`` a
@@ -324,7 +324,8 @@ class _Mechanics:
         acceleration r dw/dt is written to ``accel[offset + i]`` if given.  Returns the slid flag."""
         ws, wm, qs, qm, tm = self.ws, self.wm, self.qs, self.qm, self.torque
         Js, Jm, k, cb = self.Js, self.Jm, self.k, self.cb
-        tcp, tsp, cp, tcn, tsn, cn, ivs2 = self.fr
+        tsp, tsn = self.fr[1], self.fr[4]
+        sliding = self.friction
         ksp, qrest, tload, r = self.kspring, self.qrest, self.tload, self.r
         rigid = self.rigid
         Jt = Js + Jm
@@ -344,16 +345,12 @@ class _Mechanics:
                 jj = Js
             w_old = ws
             if ws == 0.0:
-                if te > tsp:
-                    ws = h * (te - tsp) / jj
-                elif te < -tsn:
-                    ws = h * (te + tsn) / jj
+                # at rest: the static level of the direction the screw is pushed holds it, or it breaks away
+                holds, tf = stick_rule(te, tsp if te > 0 else tsn)
+                if not holds:
+                    ws = h * (te - tf) / jj
             else:
-                if ws > 0:
-                    tf = tcp + (tsp - tcp) * math.exp(-ws * ws * ivs2) + cp * ws
-                else:
-                    tf = -(tcn + (tsn - tcn) * math.exp(-ws * ws * ivs2)) + cn * ws
-                wn = ws + h * (te - tf) / jj
+                wn = ws + h * (te - sliding(ws)) / jj
                 ws = 0.0 if wn * ws <= 0.0 else wn
             if ws != 0.0:
                 moved = True
