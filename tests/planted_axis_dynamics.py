@@ -8,13 +8,13 @@ encoder readings, sign(v), a Gaussian Stribeck hump, the belt's G(s)):
   the screw, a drive whose current loop lags and whose current sensor is noisy
   and quantised, a truncating 10000-count encoder on the motor, a digital PID at
   1 kHz with one sample of latency;
-* ``ivp``: a continuous model integrated by ``scipy.integrate.solve_ivp``
-  (LSODA): a current-controlled motor (a first-order current loop) under a
-  continuous cascade controller (P position loop with speed feedforward, PI speed
-  loop on the true speed of the motor), smooth friction (tanh over 0.5 mm/s), the belt as two
-  masses on a spring and damper, the load's own spring and a constant load force;
-  sampled at 1 kHz, the encoder rounded to its own count (1 or 5 um), the current
-  read with AR(1) noise.
+* ``ivp`` (tests/independent_axis_dynamics.py, numpy and scipy alone): a continuous
+  model integrated by ``scipy.integrate.solve_ivp`` (LSODA): a current-controlled motor
+  under a continuous cascade controller, smooth friction (tanh over 0.5 mm/s, a
+  tanh-exponential Stribeck hump, not the catalogue's Gaussian), the belt as two masses
+  on a spring and damper, the load's own spring and a constant load force; sampled at
+  1 kHz, the encoder rounded to its own count (1 or 5 um), the current read with AR(1)
+  noise.
 
 The cause and its size, the mass and viscous coefficient, the excitation
 (multisine, random or chirp; a slow traverse with a sway for Stribeck friction,
@@ -26,11 +26,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.interpolate import CubicSpline
-
+from independent_axis_dynamics import Plant, ivp_record
 from rigtools.rigs.platform import axis
-from rigtools.records import make_record
 from rigtools.virtual_rig.platform_axis import (AxisHardware, Drive, PositionController, VirtualAxis,
                                                 chirp_reference, friction_from_forces, multisine_reference,
                                                 random_reference, traverse_reference)
@@ -161,81 +158,10 @@ def _rig_record(case: Case):
 def _ivp_record(case: Case):
     rng = np.random.default_rng(case.seed)
     ref = _reference(case, rng)
-    M, c = case.mass_kg, case.c_Ns_per_m
     belt = case.cause == "belt-resonance"
-    rho = case.screw_ratio if belt else 1.0
-    m1, m2 = M * (1.0 - rho), M * rho
-    if belt:
-        w0 = TAU * case.free_Hz
-        kb = w0 ** 2 * m1 * m2 / M
-        cb = 2 * float(rng.uniform(0.01, 0.05)) * w0 * m1 * m2 / M
-    eps = 5e-4
-    Fc, Fs, vs = case.Fc_N, case.Fs_N, case.vs_m_per_s
-    load = case.F0_N                         # a constant load force: the drive supplies it
-    k_sp, x_rest = case.k_N_per_m, float(rng.uniform(-0.002, 0.002))
-    # the drive: a current loop of time constant tau_i (current i in A, force K_F i), commanded by a
-    # continuous cascade: v_cmd = K_x (r - x) + dr/dt, a PI speed loop on the motor's speed
-    K_F, tau_i = 150.0, float(rng.uniform(2e-4, 5e-4))
-    i_max = 600.0 / K_F
-    wv = TAU * float(rng.uniform(15.0, 30.0))
-    Kv = M * wv
-    Ki = Kv * wv / 4.0
-    K_x = wv / 5.0
-    dt = 1e-3
-    h = 1e-4
-
-    def friction(v):
-        th = math.tanh(v / eps)
-        return Fc * th + (Fs * th * math.exp(-(v / vs) ** 2) if Fs else 0.0) + c * v
-
-    # the reference as a smooth curve through its 1 kHz samples (a set point that a controller
-    # differentiates must not jump), tabulated at 0.1 ms
-    t1 = np.arange(int(round((DURATION_S + 0.1) / dt))) * dt
-    spline = CubicSpline(t1, np.asarray(ref(t1), dtype=float))
-    tg = np.arange(int(round((DURATION_S + 0.05) / h))) * h
-    rg, drg = spline(tg), spline(tg, 1)
-
-    def rhs(t, y):
-        k = min(int(t / h), tg.size - 2)
-        w = t / h - k
-        r = rg[k] + w * (rg[k + 1] - rg[k])
-        dr = drg[k] + w * (drg[k + 1] - drg[k])
-        if belt:
-            x1, v1, x2, v2, i, z = y
-            fb = kb * (x1 - x2) + cb * (v1 - v2)
-            a1 = (K_F * i - fb) / m1
-            a2 = (fb - friction(v2) - k_sp * (x2 - x_rest) - load) / m2
-            x, v = x1, v1
-        else:
-            x, v, i, z = y
-            a1 = (K_F * i - friction(v) - k_sp * (x - x_rest) - load) / M
-        e_v = K_x * (r - x) + dr - v
-        i_cmd = max(min((Kv * e_v + Ki * z) / K_F, i_max), -i_max)
-        di = (i_cmd - i) / tau_i
-        if belt:
-            return [v1, a1, v2, a2, di, e_v]
-        return [v, a1, di, e_v]
-
-    y0 = [0.0] * (6 if belt else 4)
-    t_eval = np.arange(int(round(DURATION_S / dt))) * dt
-    sol = solve_ivp(rhs, (0.0, t_eval[-1]), y0, method="LSODA", t_eval=t_eval, rtol=1e-5, atol=1e-9,
-                    max_step=2e-3)
-    if not sol.success:
-        raise RuntimeError(f"planted ivp case failed: {sol.message}")
-    x = sol.y[0]
-    i = sol.y[4] if belt else sol.y[2]
-    q = 1e-6 if belt else float(rng.choice([1e-6, 5e-6]))
-    pos = np.round(x / q) * q
-    noise = np.empty(t_eval.size)
-    e, phi = 0.0, 0.8
-    w = rng.standard_normal(t_eval.size) * case.noise_N * math.sqrt(1 - phi ** 2)
-    for n in range(t_eval.size):
-        e = phi * e + w[n]
-        noise[n] = e
-    force = K_F * i + noise
-    return make_record("axis-dynamics", {"time [s]": np.round(t_eval, 6), "force [N]": force,
-                                         "position [m]": pos}, title="planted case, solve_ivp route",
-                       sample_rate_hz="1000")
+    plant = Plant(case.mass_kg, case.c_Ns_per_m, case.Fc_N, case.Fs_N, case.vs_m_per_s, case.F0_N, case.k_N_per_m,
+                  case.screw_ratio if belt else 1.0, case.free_Hz if belt else None)
+    return ivp_record(plant, ref, DURATION_S, case.noise_N, rng)
 
 
 def make_case_record(case: Case):

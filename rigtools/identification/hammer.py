@@ -1,4 +1,9 @@
-"""The hammer test of one axis (paper Section IV.B, Figs. 7-8): FRF, prevalent frequency, belt stiffness, damping.
+"""The natural frequencies of one axis: the hammer test (paper Section IV.B, Figs. 7-8) and encoder records.
+
+The hammer test gives the FRF, prevalent frequency, belt stiffness and damping; at the end of
+the module are the tools of the inverse dynamics of a position-controlled axis (the
+``axis-dynamics`` kind): derivatives of encoder readings, the band they resolve, a fractional
+delay and the reversals.
 
 A dynamometric hammer hits the upper base; its load cell measures the force
 F(t), the upper base's accelerometer the response a(t).  From several hits:
@@ -39,6 +44,7 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
+from scipy import signal
 from scipy.optimize import least_squares
 
 from rigtools.physics.axis import AxisParameters, axis_state_space
@@ -46,7 +52,8 @@ from rigtools.spectra import amplitude_spectrum
 
 __all__ = ["HammerError", "FRF", "Peak", "Damping", "ModalFit", "frf_h1", "acceleration_spectrum",
            "correct_sensor", "prevalent_frequency", "antiresonance", "half_power_damping", "modal_fit",
-           "belt_stiffness", "inertia_ratio", "model_accelerance", "linearised_modes"]
+           "belt_stiffness", "inertia_ratio", "model_accelerance", "linearised_modes", "five_point_derivative",
+           "encoder_band_Hz", "fractional_delay", "reversals", "near_reversals"]
 
 _TAU = 2.0 * math.pi
 
@@ -629,3 +636,146 @@ def linearised_modes(p: AxisParameters, c_Nms: float | None = None) -> dict[str,
     wn, zeta, _ = ct.damp(axis_state_space(q), doprint=False)
     i = int(np.argmax(wn))
     return {"frequency_Hz": float(wn[i] / _TAU), "zeta": float(zeta[i])}
+
+
+# --- encoder records: the inverse dynamics of a position-controlled axis (Chapter 11) -----------
+
+def five_point_derivative(z, dt: float) -> np.ndarray:
+    """dz/dt by the five-point central difference (gain error (w T)^4 / 30), np.gradient at the ends.
+
+    Parameters
+    ----------
+    z : ndarray
+        Samples.
+    dt : float
+        The sample interval.
+
+    Returns
+    -------
+    ndarray
+    """
+    d = np.gradient(z, dt)
+    if z.size > 4:
+        d[2:-2] = (z[:-4] - 8 * z[1:-3] + 8 * z[3:-1] - z[4:]) / (12 * dt)
+    return d
+
+
+def encoder_band_Hz(x, dt: float, quantum: float, f_max: float, share: float = 1e-3, f_min: float = 10.0,
+                    segment: int = 1024) -> float:
+    """The band an encoder record resolves: where its quantisation noise in the acceleration stays small.
+
+    The highest frequency up to ``f_max`` at which the counts' noise in the acceleration,
+    (2 pi f)^4 q^2 / (6 f_s) a hertz, holds at most ``share`` of the acceleration's power below it.
+    Noise in a regressor biases least squares toward zero by about that share (errors in
+    variables), so a low-pass for the inverse dynamics ends there.
+
+    Parameters
+    ----------
+    x : ndarray
+        Positions [m].
+    dt : float
+        The sample interval [s].
+    quantum : float
+        The encoder's count [m].
+    f_max, f_min : float
+        The band's bounds [Hz].
+    share : float
+        The noise's largest share of the power.
+    segment : int
+        Welch's segment length.
+
+    Returns
+    -------
+    float
+        The band's corner [Hz].
+    """
+    fs = 1 / dt
+    a = five_point_derivative(five_point_derivative(x - x[0], dt), dt)[4:-4]
+    f, p = signal.welch(a - a.mean(), fs=fs, nperseg=min(segment, a.size))
+    noise = (_TAU * f) ** 4 * quantum ** 2 / (6 * fs)
+    df = f[1] - f[0]
+    cum_s, cum_n = np.cumsum(np.clip(p - noise, 0, None)) * df, np.cumsum(noise) * df
+    ok = (cum_n <= share * cum_s) & (f >= f_min) & (f <= f_max)
+    return float(f[ok].max()) if ok.any() else float(f_min)
+
+
+def fractional_delay(X, lag: float) -> np.ndarray:
+    """Columns delayed by ``lag`` samples, X(t - lag T), by a linear phase in the frequency domain.
+
+    Exact for signals band-limited below the Nyquist frequency and, unlike an interpolation
+    between samples, without smoothing (which would favour half-sample lags on noisy columns).
+
+    Parameters
+    ----------
+    X : ndarray
+        Samples x columns.
+    lag : float
+        The delay [samples].
+
+    Returns
+    -------
+    ndarray
+    """
+    if lag == 0:
+        return X
+    n = X.shape[0]
+    phase = np.exp(-2j * np.pi * np.fft.rfftfreq(n) * lag)
+    return np.fft.irfft(np.fft.rfft(X, axis=0) * phase[:, None], n=n, axis=0)
+
+
+def reversals(v, rest: float) -> list[int]:
+    """Where the speed changes sign beyond +-``rest``.
+
+    Parameters
+    ----------
+    v : ndarray
+        Speeds.
+    rest : float
+        The speed below which the axis counts as at rest.
+
+    Returns
+    -------
+    list of int
+        The first sample past ``rest`` after each reversal.
+    """
+    state, turns = 0, []
+    for i, vi in enumerate(np.asarray(v, dtype=float).tolist()):
+        if vi > rest and state != 1:
+            turns += [i] if state == -1 else []
+            state = 1
+        elif vi < -rest and state != -1:
+            turns += [i] if state == 1 else []
+            state = -1
+    return turns
+
+
+def near_reversals(x, v, rest: float, distance: float) -> np.ndarray:
+    """True within ``distance`` of travel of a reversal, on both sides of it.
+
+    While a compliance between motor and screw winds up against static friction the screw stands
+    and the motor moves; both sides, so that the samples kept hold as much acceleration as
+    deceleration.  A reversal's position is the extreme of x between the crossings of +-rest
+    around it.
+
+    Parameters
+    ----------
+    x, v : ndarray
+        Positions and speeds.
+    rest : float
+        The speed below which the axis counts as at rest.
+    distance : float
+        The travel either side.
+
+    Returns
+    -------
+    ndarray of bool
+    """
+    out = np.zeros(x.size, dtype=bool)
+    turns = reversals(v, rest)
+    bounds = [0] + turns + [x.size]
+    for j, i in enumerate(turns):
+        lo, hi = bounds[j], bounds[j + 2]
+        seg = x[lo:hi]
+        k = lo + int(np.argmax(seg) if x[i] > x[lo] else np.argmin(seg))
+        out[lo:hi] |= np.abs(seg - x[k]) < distance
+    return out

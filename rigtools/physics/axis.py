@@ -25,11 +25,16 @@ from dataclasses import dataclass, field, replace
 
 import control as ct
 import numpy as np
+from scipy import signal
 
 from rigtools.physics.friction import Friction
 
 __all__ = ["AxisParameters", "matrices", "axis_state_space", "base_excited_plant", "rigid_plant", "belt_modes",
-           "open_loop_transmissibility"]
+           "open_loop_transmissibility", "screw_over_motor", "screw_over_motor_filter"]
+
+#: Up to this share of the Nyquist frequency the Tustin discretisation of
+#: :func:`screw_over_motor_filter` is prewarped at the filter's pole.
+PREWARP_LIMIT = 0.95
 
 
 @dataclass(frozen=True)
@@ -281,3 +286,62 @@ def open_loop_transmissibility(p: AxisParameters) -> ct.TransferFunction:
     control.TransferFunction
     """
     return ct.tf(base_excited_plant(p)[0, 1])
+
+
+def screw_over_motor(free_Hz: float, screw_ratio: float, zeta: float, c_per_M: float = 0.0):
+    """G(s) = x / x_m: the screw side's travel over the motor's, eq. (8) seen from the motor.
+
+    With the axis's whole inertia as a mass M at the upper base, the screw side (screw and moving
+    mass) a share rho of it, the belt's stiffness k = w0^2 rho (1 - rho) M for the free-free mode
+    w0, its damping c_b = 2 zeta w0 rho (1 - rho) M and the viscous coefficient c on the screw side,
+
+        G(s) = (c_b s + k) / (rho M s^2 + (c + c_b) s + k),
+
+    whose pole sqrt(k / (rho M)) = w0 sqrt(1 - rho) is the locked-motor mode of :func:`belt_modes`.
+    Coefficients are per unit of M.
+
+    Parameters
+    ----------
+    free_Hz : float
+        The free-free belt mode.
+    screw_ratio : float
+        rho, the screw side's share of the inertia (0 < rho < 1).
+    zeta : float
+        The belt mode's damping ratio.
+    c_per_M : float
+        The viscous coefficient over the whole mass [1/s].
+
+    Returns
+    -------
+    num, den : ndarray
+        G's numerator and denominator in descending powers of s.
+    """
+    if not (free_Hz > 0 and 0 < screw_ratio < 1 and zeta >= 0):
+        raise ValueError(f"screw_over_motor: need free_Hz > 0, 0 < screw_ratio < 1 and zeta >= 0, got "
+                         f"{free_Hz!r}, {screw_ratio!r}, {zeta!r}")
+    w0 = 2 * math.pi * free_Hz
+    rho = screw_ratio
+    k = w0 ** 2 * rho * (1.0 - rho)
+    cb = 2.0 * zeta * w0 * rho * (1.0 - rho)
+    return np.array([cb, k]), np.array([rho, c_per_M + cb, k])
+
+
+def screw_over_motor_filter(free_Hz: float, screw_ratio: float, zeta: float, c_per_M: float, fs: float):
+    """G(z): :func:`screw_over_motor` by Tustin, prewarped at G's pole (:func:`scipy.signal.bilinear`).
+
+    Parameters
+    ----------
+    free_Hz, screw_ratio, zeta, c_per_M : float
+        As :func:`screw_over_motor`.
+    fs : float
+        The sample rate [Hz].
+
+    Returns
+    -------
+    b, a : ndarray
+        The filter for :func:`scipy.signal.lfilter`.
+    """
+    num, den = screw_over_motor(free_Hz, screw_ratio, zeta, c_per_M)
+    wl = math.sqrt(num[1] / den[0])
+    K = wl / math.tan(wl / (2 * fs)) if wl < PREWARP_LIMIT * math.pi * fs else 2 * fs
+    return signal.bilinear(num, den, fs=K / 2)
