@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rigtools.diagnosis import diagnose
 from rigtools.records import load_record
 from rigtools.design.stroke import setpoint_errors
 from rigtools.virtual_rig.datasets import STROKE_RIG
@@ -15,6 +16,7 @@ DATA = Path(__file__).resolve().parents[1] / "data"
 
 
 def run(quick: bool = False) -> dict:
-    errors = setpoint_errors(load_record(DATA / "shaker" / "stroke.csv"), STROKE_RIG.reading_at_fundamental)
+    record = load_record(DATA / "shaker" / "stroke.csv")
+    errors = setpoint_errors(record, STROKE_RIG.reading_at_fundamental, diagnose(record).extended_parameters)
     return {"accel_error_pct_extended_max": round(float(np.abs(errors["extended"]).max()), 3),
             "accel_error_pct_approximate_max": round(float(np.abs(errors["approximate"]).max()), 2)}

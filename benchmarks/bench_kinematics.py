@@ -8,7 +8,8 @@ import time
 
 import numpy as np
 
-from rigtools.physics.linkage import TABLE_6_1, frame_position_mounted, frame_position_rootfind
+from rigtools.physics.linkage import frame_position_mounted, frame_position_rootfind
+from rigtools.rigs.shaker import TABLE_6_1
 
 
 def run(quick: bool = False) -> dict:

@@ -2,9 +2,10 @@
 
 The pattern every chapter copies::
 
-    plotting.plot_shaker_state(x_mm=50.0, theta_deg=60.0)   # the static figure
+    from rigtools.figures.linkage import plot_shaker_state
+    plot_shaker_state(x_mm=50.0, theta_deg=60.0)            # the static figure
     plt.show()
-    widgets.explore(plotting.plot_shaker_state,              # the live extra (tag the cell
+    widgets.explore(plot_shaker_state,                       # the live extra (tag the cell
                     x_mm=(5.0, 105.0, 1.0),                   # nbval-ignore-output)
                     theta_deg=(0.0, 360.0, 5.0))
 
@@ -19,8 +20,9 @@ from numbers import Real
 
 import matplotlib.pyplot as plt
 
-from rigtools.figures.style import plot_shaker_state
-from rigtools.physics.linkage import TABLE_6_1, ShakerGeometry
+from rigtools.figures.linkage import plot_shaker_state
+from rigtools.physics.linkage import ShakerGeometry
+from rigtools.rigs.shaker import TABLE_6_1
 
 __all__ = ["explore", "linkage_explorer"]
 
@@ -49,12 +51,18 @@ def explore(plot_function, /, **sliders):
 
     Parameters
     ----------
-    plot_function : a function of keyword arguments that draws one figure (and may return a
+    plot_function : callable
+        A function of keyword arguments that draws one figure (and may return a
         :class:`~rigtools.figures.style.PlotHandle`, kept as ``.result``, not displayed).
-    **sliders : for each argument to explore, a widget, or ``(min, max[, step])`` for a
+    **sliders
+        For each argument to explore, a widget, or ``(min, max[, step])`` for a
         slider starting at the function's default, or any abbreviation ``interactive``
         accepts (a list for a drop-down, ``ipywidgets.fixed(value)``). Arguments not named
         keep their defaults and get no control.
+
+    Returns
+    -------
+    ipywidgets.interactive
     """
     import ipywidgets as widgets
 
@@ -93,7 +101,16 @@ def linkage_explorer(geometry: ShakerGeometry = TABLE_6_1):
     """The shaker linkage and its frame motion, with sliders for the carriage position x
     (5-105 mm, the actuator's stroke range by (5.30)) and the crank angle (0-360 degrees).
 
-    Draws :func:`rigtools.figures.style.plot_shaker_state`.
+    Draws :func:`rigtools.figures.linkage.plot_shaker_state`.
+
+    Parameters
+    ----------
+    geometry : ShakerGeometry
+        The linkage drawn.
+
+    Returns
+    -------
+    ipywidgets.interactive
     """
     import ipywidgets as widgets
 

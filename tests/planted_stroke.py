@@ -6,8 +6,9 @@ FFT over one crank revolution):
 * ``time``: the virtual rig simulates the linkage in time, differentiates the
   frame position by finite differences, filters it through the accelerometer,
   adds noise and quantisation, and estimates the fundamental from 2 s runs;
-* ``rootfind``: the linkage is solved point by point with scalar root finds
-  (the thesis's numerical route), the fundamental taken by quadrature over the
+* ``rootfind`` (tests/independent_stroke.py, numpy and scipy alone): the
+  linkage is solved point by point with scalar root finds of its own (the
+  thesis's numerical route), the fundamental taken by quadrature over the
   crank angle, the low-pass applied as a complex transfer function, noise
   added to the table.
 
@@ -19,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigtools.records import make_record
-from rigtools.physics.linkage import TABLE_6_1, frame_position_rootfind
+from independent_stroke import rootfind_record
+from rigtools.rigs.shaker import TABLE_6_1
 from rigtools.virtual_rig import Accelerometer, VirtualShaker
 
 CAUSES = ("mounting-offset", "accelerometer-lowpass", None)
@@ -76,15 +77,5 @@ def make_case_record(case: Case):
                                                         noise_m_per_s2=case.accel_noise), run_s=0.5,
                             internal_rate_hz=5000.0)
         return rig.stroke_experiment(x, w, title="planted case")
-    theta = np.linspace(0.0, 2 * np.pi, 48, endpoint=False)
-    a = np.empty(x.size)
-    for i, (xi, wi) in enumerate(zip(x, w)):
-        x_true = xi + (case.b_mm - 45.0)
-        y = np.array([frame_position_rootfind(x_true, t, geo) for t in theta]) * 1e-3
-        c = np.mean(y * np.exp(-1j * theta)) * 2  # fundamental by quadrature
-        h_s = 1.0 if case.fc_Hz is None else 1.0 / (1.0 + 1j * (wi / (2 * np.pi)) / case.fc_Hz)
-        a[i] = abs(c * h_s) * wi**2 * case.gain
-    a = np.abs(a * (1 + 0.001 * rng.standard_normal(a.size)) + case.accel_noise * 0.05 * rng.standard_normal(a.size))
-    x_read = x + case.position_noise_mm * rng.standard_normal(x.size)
-    return make_record("shaker-stroke", {"x [mm]": np.round(x_read, 3), "omega [rad/s]": np.round(w, 3),
-                                         "a [m/s^2]": np.round(a, 5)}, title="planted case, root-find route")
+    return rootfind_record(x, w, case.h_mm, case.b_mm, case.fc_Hz, case.gain, case.accel_noise,
+                           case.position_noise_mm, rng)

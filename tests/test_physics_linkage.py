@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from rigtools.physics.linkage import TABLE_6_1, ShakerGeometry, actuator_length, carriage_distance, displacement_amplitude, frame_displacement_approximate, frame_position_exact, frame_position_mounted, frame_position_rootfind, fundamental_amplitude, harmonic_amplitudes, rocker_angle, rocker_angle_rootfind
+from rigtools.physics.linkage import (ShakerGeometry, actuator_length, carriage_distance, crank_angle,
+                                      displacement_amplitude, frame_acceleration_basis, frame_displacement_approximate,
+                                      frame_position_exact, frame_position_mounted, frame_position_rootfind,
+                                      fundamental_amplitude, harmonic_acceleration, harmonic_amplitudes, rocker_angle,
+                                      rocker_angle_rootfind)
+from rigtools.rigs.shaker import TABLE_6_1
 
 THETA = np.linspace(0.0, 2 * np.pi, 721)
 GEOMETRIES = [
@@ -12,25 +17,6 @@ GEOMETRIES = [
     TABLE_6_1.with_(r_d=1.0),
     TABLE_6_1.with_(r_A=300.0, r_CA=100.0, r_d=30.0),  # large swing: alpha up to 0.12 rad
 ]
-
-
-# --- Table 6.1 and the carriage position (5.30) ---------------------------------------------
-
-def test_table_6_1_values():
-    g = TABLE_6_1
-    assert (g.r_A, g.r_CA, g.r_ED, g.r_d, g.x_E, g.x_F, g.b, g.h) == (207, 175, 175, 9, 101, -285, 45, 17)
-    assert g.x0 == 245  # LA12 manual, Section 6.2
-
-
-def test_carriage_position_is_5_30():
-    # x = b + x_F + x_s + x0 = 45 - 285 + x_s + 245 = 5 + x_s
-    g = TABLE_6_1
-    assert g.carriage_position(0.0) == 5.0
-    assert g.carriage_position(100.0) == 105.0
-    xs = np.array([0.0, 12.5, 37.0, 100.0])
-    np.testing.assert_array_equal(g.carriage_position(xs), 5.0 + xs)
-    # and (5.27) read backwards: the actuator length is r_a = x_s + x0 (5.29)
-    np.testing.assert_allclose(actuator_length(g.carriage_position(xs), g), xs + g.x0, rtol=0, atol=1e-12)
 
 
 # --- the rocker angle (5.8a) ------------------------------------------------------------------
@@ -99,7 +85,7 @@ def test_h_zero_mounted_equals_exact():
     np.testing.assert_allclose(frame_position_exact(x, THETA, TABLE_6_1), frame_position_mounted(x, THETA, g0),
                                rtol=0, atol=1e-12)
     # and with h = 17 the two differ (by tenths of a millimetre at small x)
-    assert np.max(np.abs(frame_position_mounted(5.0, THETA) - frame_position_exact(5.0, THETA))) > 0.01
+    assert np.max(np.abs(frame_position_mounted(5.0, THETA, TABLE_6_1) - frame_position_exact(5.0, THETA, TABLE_6_1))) > 0.01
 
 
 @pytest.mark.parametrize("h", [17.0, -10.0, 30.0])
@@ -151,10 +137,10 @@ def test_frame_height_at_alpha_zero(h):
 
 def test_displacement_amplitude_5_20():
     x = np.array([0.0, 5.0, 50.0, 105.0, 207.0])
-    np.testing.assert_allclose(displacement_amplitude(x), x * 9.0 / 207.0, rtol=1e-15)
+    np.testing.assert_allclose(displacement_amplitude(x, TABLE_6_1), x * 9.0 / 207.0, rtol=1e-15)
     # x = r_A gives the full eccentricity r_d (Section 5.1.1)
-    assert float(displacement_amplitude(207.0)) == pytest.approx(9.0, rel=1e-15)
-    np.testing.assert_allclose(frame_displacement_approximate(50.0, THETA),
+    assert float(displacement_amplitude(207.0, TABLE_6_1)) == pytest.approx(9.0, rel=1e-15)
+    np.testing.assert_allclose(frame_displacement_approximate(50.0, THETA, TABLE_6_1),
                                50.0 * 9.0 / 207.0 * np.sin(THETA), rtol=0, atol=1e-14)
 
 
@@ -188,7 +174,7 @@ def test_mounting_offset_matters_at_small_x():
     a100 = float(displacement_amplitude(100.0, g))
     assert abs(float(fundamental_amplitude(100.0, g)) / a100 - 1.0) < 0.01
     # in line, the exact linkage stays close to A(x) at small x too
-    assert abs(float(fundamental_amplitude(5.0, g, mounted=False)) / float(displacement_amplitude(5.0)) - 1) < 0.01
+    assert abs(float(fundamental_amplitude(5.0, g, mounted=False)) / float(displacement_amplitude(5.0, g)) - 1) < 0.01
 
 
 # --- refusals -------------------------------------------------------------------------------
@@ -197,23 +183,79 @@ def test_mounting_offset_matters_at_small_x():
 @pytest.mark.parametrize("value", [0.0, -3.0, np.nan])
 def test_geometry_refuses_non_positive_lengths(field, value):
     with pytest.raises(ValueError, match=field):
-        ShakerGeometry(**{field: value})
+        TABLE_6_1.with_(**{field: value})
 
 
 @pytest.mark.parametrize("field", ["x_E", "x_F", "b", "h"])
 def test_geometry_refuses_non_finite_positions(field):
     with pytest.raises(ValueError, match=field):
-        ShakerGeometry(**{field: np.inf})
+        TABLE_6_1.with_(**{field: np.inf})
 
 
 @pytest.mark.parametrize("r_ca", [9.0, 5.0])
 def test_geometry_refuses_shank_not_longer_than_eccentricity(r_ca):
     with pytest.raises(ValueError, match="r_CA"):
-        ShakerGeometry(r_CA=r_ca, r_d=9.0)
-    ShakerGeometry(r_CA=9.001, r_d=9.0)  # just longer is a linkage
+        TABLE_6_1.with_(r_CA=r_ca, r_d=9.0)
+    TABLE_6_1.with_(r_CA=9.001, r_d=9.0)  # just longer is a linkage
 
 
 def test_unreachable_frame_is_refused():
     # the bar E-D (175 mm) cannot reach the guide at x_E = 101 from x far beyond it
     with pytest.raises(ValueError, match="E-D"):
-        frame_position_mounted(400.0, 0.0)
+        frame_position_mounted(400.0, 0.0, TABLE_6_1)
+
+
+def test_geometry_has_no_defaults():
+    # the dimensions are the rig's (rigtools.rigs.shaker), not the law's
+    with pytest.raises(TypeError):
+        ShakerGeometry()
+
+
+# --- the crank angle of a rippling motor and the frame's acceleration under it ----------------
+
+def test_crank_angle_without_ripple_is_omega_t():
+    t = np.linspace(0.0, 1.0, 11)
+    theta, speed, accel = crank_angle(t, 100.0)
+    np.testing.assert_array_equal(theta, 100.0 * t)
+    assert speed is None and accel is None
+
+
+def test_crank_angle_derivatives_by_finite_differences():
+    # theta(t) = w t + (depth w / w_r) sin(w_r t + psi); speed = theta'/w, accel = theta''/w^2
+    w, w_r, depth, psi = 100.0, 12.0, 0.03, 0.7
+    dt = 1e-5
+    t = np.arange(0.0, 0.5, dt)
+    theta, speed, accel = crank_angle(t, w, w_r, depth * np.cos(psi), depth * np.sin(psi))
+    np.testing.assert_allclose(theta, w * t + depth * w / w_r * np.sin(w_r * t + psi), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(speed, 1 + depth * np.cos(w_r * t + psi), rtol=0, atol=1e-14)
+    d1 = np.gradient(theta, dt) / w
+    d2 = np.gradient(np.gradient(theta, dt), dt) / w**2
+    np.testing.assert_allclose(speed[2:-2], d1[2:-2], rtol=0, atol=1e-8)
+    np.testing.assert_allclose(accel[2:-2], d2[2:-2], rtol=0, atol=1e-5)
+
+
+def test_harmonic_acceleration_is_the_second_derivative():
+    # a_k = d^2/dt^2 of -cos(k theta) / (k w)^2, with theta from the rippling crank
+    w, w_r, k = 80.0, 9.0, 3
+    dt = 1e-5
+    t = np.arange(0.0, 0.3, dt)
+    theta, speed, accel = crank_angle(t, w, w_r, 0.02, -0.01)
+    ac, asn = harmonic_acceleration(k, theta, speed, accel)
+    for col, motion in ((ac, -np.cos(k * theta)), (asn, -np.sin(k * theta))):
+        numeric = np.gradient(np.gradient(motion / (k * w) ** 2, dt), dt)
+        np.testing.assert_allclose(col[3:-3], numeric[3:-3], rtol=0, atol=2e-5)
+    # at a constant speed they are the tone's cosine and sine
+    c, s = harmonic_acceleration(2, w * t)
+    np.testing.assert_array_equal(c, np.cos(2 * w * t))
+    np.testing.assert_array_equal(s, np.sin(2 * w * t))
+
+
+def test_frame_acceleration_basis_columns():
+    t = np.linspace(0.0, 0.2, 201)
+    basis = frame_acceleration_basis(t, 50.0, 3)
+    assert basis.shape == (201, 7)
+    np.testing.assert_array_equal(basis[:, 0], 1.0)
+    np.testing.assert_allclose(basis[:, 5], np.cos(3 * 50.0 * t), rtol=0, atol=1e-13)
+    rippled = frame_acceleration_basis(t, 50.0, 2, (5.0, 0.01, 0.0))
+    theta, speed, accel = crank_angle(t, 50.0, 5.0, 0.01, 0.0)
+    np.testing.assert_allclose(rippled[:, 1:3], np.column_stack(harmonic_acceleration(1, theta, speed, accel)))

@@ -9,7 +9,10 @@ carriage joint G.
 
 All lengths are in millimetres here, as in Table 6.1; angles in radians.
 Every function is vectorised: crank angle ``theta`` (= omega t) and carriage
-position ``x`` broadcast against each other.
+position ``x`` broadcast against each other.  The dimensions are a
+:class:`ShakerGeometry`; the thesis's (Table 6.1) is
+:data:`rigtools.rigs.shaker.TABLE_6_1`, and every function takes the geometry
+as an argument.
 
 Three models are provided:
 
@@ -23,6 +26,12 @@ The rocker angle (5.8a) and the carriage distance (5.8b)/(5.26b) have closed
 forms (a circle-circle intersection and a quadratic); the thesis solves them
 numerically.  :func:`rocker_angle_rootfind` keeps the numerical route for
 comparison and for the benchmark.
+
+The crank turned by a motor whose speed ripples about its set speed is
+:func:`crank_angle`; the frame's acceleration under it,
+:func:`harmonic_acceleration`, is the second time derivative of each harmonic of
+the frame motion, and :func:`frame_acceleration_basis` stacks them (with an
+offset) as the columns of a linear fit in time.
 """
 from __future__ import annotations
 
@@ -33,7 +42,6 @@ from scipy.optimize import brentq
 
 __all__ = [
     "ShakerGeometry",
-    "TABLE_6_1",
     "rocker_angle",
     "carriage_distance",
     "actuator_length",
@@ -45,35 +53,48 @@ __all__ = [
     "harmonic_amplitudes",
     "rocker_angle_rootfind",
     "frame_position_rootfind",
+    "crank_angle",
+    "harmonic_acceleration",
+    "frame_acceleration_basis",
 ]
 
 
 @dataclass(frozen=True)
 class ShakerGeometry:
-    """Dimensions of the shaker linkage in mm (thesis Table 6.1).
+    """Dimensions of the shaker linkage in mm (the thesis's are Table 6.1,
+    :data:`rigtools.rigs.shaker.TABLE_6_1`).
 
-    Attributes
+    Parameters
     ----------
-    r_A : distance O-A along the rocker.
-    r_CA : length of the shank C-A.
-    r_ED : length of the bar E-D from the carriage to the frame.
-    r_d : eccentricity of the crank (radius of C about B).
-    x_E : horizontal position of the frame guide (joint E).
-    x_F : horizontal position of the fixed actuator joint F.
-    b : carriage offset D-G along the rocker.
-    h : offset of the actuator line from the rocker line (Fig. 5.3).
-    x0 : retracted length of the actuator, eq. (5.29) (LA12 manual).
+    r_A : float
+        Distance O-A along the rocker.
+    r_CA : float
+        Length of the shank C-A.
+    r_ED : float
+        Length of the bar E-D from the carriage to the frame.
+    r_d : float
+        Eccentricity of the crank (radius of C about B).
+    x_E : float
+        Horizontal position of the frame guide (joint E).
+    x_F : float
+        Horizontal position of the fixed actuator joint F.
+    b : float
+        Carriage offset D-G along the rocker.
+    h : float
+        Offset of the actuator line from the rocker line (Fig. 5.3).
+    x0 : float
+        Retracted length of the actuator, eq. (5.29) (LA12 manual).
     """
 
-    r_A: float = 207.0
-    r_CA: float = 175.0
-    r_ED: float = 175.0
-    r_d: float = 9.0
-    x_E: float = 101.0
-    x_F: float = -285.0
-    b: float = 45.0
-    h: float = 17.0
-    x0: float = 245.0
+    r_A: float
+    r_CA: float
+    r_ED: float
+    r_d: float
+    x_E: float
+    x_F: float
+    b: float
+    h: float
+    x0: float
 
     def __post_init__(self):
         for name in ("r_A", "r_CA", "r_ED", "r_d", "x0"):
@@ -87,7 +108,17 @@ class ShakerGeometry:
             raise ValueError("ShakerGeometry: the shank r_CA must be longer than the eccentricity r_d")
 
     def with_(self, **changes) -> "ShakerGeometry":
-        """A copy with some dimensions changed."""
+        """A copy with some dimensions changed.
+
+        Parameters
+        ----------
+        **changes
+            Dimensions (mm) by field name.
+
+        Returns
+        -------
+        ShakerGeometry
+        """
         return replace(self, **changes)
 
     @property
@@ -96,20 +127,39 @@ class ShakerGeometry:
         return replace(self, h=0.0)
 
     def carriage_position(self, stroke_mm):
-        """Carriage position x (5.30) for an actuator stroke x_s in mm."""
+        """Carriage position x (5.30) for an actuator stroke.
+
+        Parameters
+        ----------
+        stroke_mm : array_like
+            Actuator stroke x_s in mm.
+
+        Returns
+        -------
+        ndarray
+            Carriage position x = b + x_F + x_s + x_0 in mm.
+        """
         return self.b + self.x_F + np.asarray(stroke_mm, float) + self.x0
 
 
-TABLE_6_1 = ShakerGeometry()
-"""The thesis's dimensions, Table 6.1 (and x0 = 245 mm, Section 6.2)."""
-
-
-def rocker_angle(theta, geometry: ShakerGeometry = TABLE_6_1):
+def rocker_angle(theta, geometry: ShakerGeometry):
     """Rocker angle alpha solving (5.8a) for crank angle ``theta``, closed form.
 
     The joint A lies both on the circle of radius r_A about O and on the
     circle of radius r_C/A about the crank pin C; of the two intersections
     the one with alpha = 0 at theta = 0 is taken.
+
+    Parameters
+    ----------
+    theta : array_like
+        Crank angle omega t in rad.
+    geometry : ShakerGeometry
+        The linkage's dimensions.
+
+    Returns
+    -------
+    ndarray
+        Rocker angle alpha in rad.
     """
     g = geometry
     theta = np.asarray(theta, dtype=float)
@@ -121,12 +171,25 @@ def rocker_angle(theta, geometry: ShakerGeometry = TABLE_6_1):
     return phi - np.arccos((g.r_A**2 + d**2 - g.r_CA**2) / (2.0 * g.r_A * d))
 
 
-def actuator_length(x, geometry: ShakerGeometry = TABLE_6_1):
-    """Actuator length r_a for carriage position x, from (5.27): x = b + x_F + r_a."""
+def actuator_length(x, geometry: ShakerGeometry):
+    """Actuator length r_a for carriage position x, from (5.27): x = b + x_F + r_a.
+
+    Parameters
+    ----------
+    x : array_like
+        Carriage position in mm.
+    geometry : ShakerGeometry
+        The linkage's dimensions.
+
+    Returns
+    -------
+    ndarray
+        r_a in mm.
+    """
     return np.asarray(x, dtype=float) - geometry.b - geometry.x_F
 
 
-def carriage_distance(x, alpha, geometry: ShakerGeometry = TABLE_6_1):
+def carriage_distance(x, alpha, geometry: ShakerGeometry):
     """Distance r_x from O to the carriage joint D at rocker angle ``alpha``.
 
     Solves the actuator constraint |r_G - r_F| = r_a with the actuator offset
@@ -134,6 +197,20 @@ def carriage_distance(x, alpha, geometry: ShakerGeometry = TABLE_6_1):
     coordinates and F at (x_F, -h), the constraint is the quadratic
     rho^2 + 2 rho (h sin a - x_F cos a) + c0 = 0; r_x = b + rho.  For h = 0
     this is (5.6) with r_D/G = b.
+
+    Parameters
+    ----------
+    x : array_like
+        Carriage position (5.27) in mm.
+    alpha : array_like
+        Rocker angle in rad.
+    geometry : ShakerGeometry
+        The linkage's dimensions.
+
+    Returns
+    -------
+    ndarray
+        r_x in mm.
     """
     g = geometry
     alpha = np.asarray(alpha, dtype=float)
@@ -155,28 +232,86 @@ def _frame_y(rx, alpha, g: ShakerGeometry):
     return rx * np.sin(alpha) + np.sqrt(arg)
 
 
-def frame_position_exact(x, theta, geometry: ShakerGeometry = TABLE_6_1):
-    """Frame height y_E in mm from the exact linkage (5.8), actuator in line (h = 0)."""
+def frame_position_exact(x, theta, geometry: ShakerGeometry):
+    """Frame height y_E in mm from the exact linkage (5.8), actuator in line (h = 0).
+
+    Parameters
+    ----------
+    x : array_like
+        Carriage position in mm.
+    theta : array_like
+        Crank angle in rad (broadcast against ``x``).
+    geometry : ShakerGeometry
+        The linkage's dimensions (its ``h`` is ignored).
+
+    Returns
+    -------
+    ndarray
+        y_E in mm.
+    """
     g = geometry.in_line
     alpha = rocker_angle(theta, g)
     rx = carriage_distance(x, alpha, g)
     return _frame_y(rx, alpha, g)
 
 
-def frame_position_mounted(x, theta, geometry: ShakerGeometry = TABLE_6_1):
-    """Frame height y_E in mm with the actuator mounting offset (5.26a-d)."""
+def frame_position_mounted(x, theta, geometry: ShakerGeometry):
+    """Frame height y_E in mm with the actuator mounting offset (5.26a-d).
+
+    Parameters
+    ----------
+    x : array_like
+        Carriage position in mm.
+    theta : array_like
+        Crank angle in rad (broadcast against ``x``).
+    geometry : ShakerGeometry
+        The linkage's dimensions, with the offset ``h`` and carriage offset ``b``.
+
+    Returns
+    -------
+    ndarray
+        y_E in mm.
+    """
     alpha = rocker_angle(theta, geometry)
     rx = carriage_distance(x, alpha, geometry)
     return _frame_y(rx, alpha, geometry)
 
 
-def displacement_amplitude(x, geometry: ShakerGeometry = TABLE_6_1):
-    """Displacement amplitude A(x) = x r_d / r_A of the approximate solution (5.20), mm."""
+def displacement_amplitude(x, geometry: ShakerGeometry):
+    """Displacement amplitude A(x) = x r_d / r_A of the approximate solution (5.20).
+
+    Parameters
+    ----------
+    x : array_like
+        Carriage position in mm.
+    geometry : ShakerGeometry
+        The linkage's dimensions.
+
+    Returns
+    -------
+    ndarray
+        A(x) in mm.
+    """
     return np.asarray(x, dtype=float) * geometry.r_d / geometry.r_A
 
 
-def frame_displacement_approximate(x, theta, geometry: ShakerGeometry = TABLE_6_1):
-    """Frame displacement s = A(x) sin(theta) of the approximate solution (5.20), mm."""
+def frame_displacement_approximate(x, theta, geometry: ShakerGeometry):
+    """Frame displacement s = A(x) sin(theta) of the approximate solution (5.20).
+
+    Parameters
+    ----------
+    x : array_like
+        Carriage position in mm.
+    theta : array_like
+        Crank angle in rad.
+    geometry : ShakerGeometry
+        The linkage's dimensions.
+
+    Returns
+    -------
+    ndarray
+        s in mm.
+    """
     return displacement_amplitude(x, geometry) * np.sin(np.asarray(theta, dtype=float))
 
 
@@ -186,19 +321,28 @@ def _crank_grid(n_samples: int):
     return 2.0 * np.pi * np.arange(n_samples) / n_samples
 
 
-def harmonic_amplitudes(x, geometry: ShakerGeometry = TABLE_6_1, n_harmonics: int = 5,
+def harmonic_amplitudes(x, geometry: ShakerGeometry, n_harmonics: int = 5,
                         n_samples: int = 128, mounted: bool = True):
     """Amplitudes (mm) of the harmonics 1..n of the frame motion over one crank revolution.
 
     Parameters
     ----------
-    x : carriage positions in mm (any shape).
-    mounted : use the mounting offset (5.26) if True, else the in-line linkage (5.8).
+    x : array_like
+        Carriage positions in mm (any shape).
+    geometry : ShakerGeometry
+        The linkage's dimensions.
+    n_harmonics : int
+        Number of harmonics, below ``n_samples / 2``.
+    n_samples : int
+        Crank angles per revolution of the FFT (at least 8).
+    mounted : bool
+        Use the mounting offset (5.26) if True, else the in-line linkage (5.8).
 
     Returns
     -------
-    array of shape ``x.shape + (n_harmonics,)``.  The acceleration amplitude of
-    harmonic k at crank speed omega is ``k**2 omega**2`` times this.
+    ndarray
+        Shape ``x.shape + (n_harmonics,)``.  The acceleration amplitude of
+        harmonic k at crank speed omega is ``k**2 omega**2`` times this.
     """
     x = np.asarray(x, dtype=float)
     theta = _crank_grid(n_samples)
@@ -210,17 +354,145 @@ def harmonic_amplitudes(x, geometry: ShakerGeometry = TABLE_6_1, n_harmonics: in
     return 2.0 * np.abs(spec[..., 1:n_harmonics + 1]) / n_samples
 
 
-def fundamental_amplitude(x, geometry: ShakerGeometry = TABLE_6_1, n_samples: int = 64,
+def fundamental_amplitude(x, geometry: ShakerGeometry, n_samples: int = 64,
                           mounted: bool = True):
-    """Amplitude (mm) of the fundamental of the frame motion; ``omega**2`` times it is the peak
-    acceleration at the fundamental."""
+    """Amplitude (mm) of the fundamental of the frame motion.
+
+    Parameters
+    ----------
+    x : array_like
+        Carriage positions in mm.
+    geometry : ShakerGeometry
+        The linkage's dimensions.
+    n_samples : int
+        Crank angles per revolution.
+    mounted : bool
+        With the mounting offset (5.26) if True, else in line (5.8).
+
+    Returns
+    -------
+    ndarray
+        The amplitude in mm; ``omega**2`` times it is the peak acceleration at
+        the fundamental.
+    """
     return harmonic_amplitudes(x, geometry, 1, n_samples, mounted)[..., 0]
+
+
+def harmonic_acceleration(k: int, theta, speed_ratio=None, accel_ratio=None):
+    """The two quadratures of harmonic ``k`` of the frame acceleration under a crank angle.
+
+    A frame motion periodic in the crank angle theta has, at harmonic k with
+    acceleration amplitude A_k at the constant speed omega, the displacement
+    ``-A_k cos(k theta + phi_k) / (k omega)^2``; its second time derivative is
+
+        A_k [ (theta'/omega)^2 cos(k theta + phi_k) + theta''/(k omega^2) sin(k theta + phi_k) ],
+
+    which is the tone ``A_k cos(k omega t + phi_k)`` for theta = omega t.
+
+    Parameters
+    ----------
+    k : int
+        The harmonic (1 for the fundamental).
+    theta : array_like
+        Crank angle in rad.
+    speed_ratio, accel_ratio : array_like, optional
+        theta' / omega and theta'' / omega^2 (None: a constant speed, 1 and 0).
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        The accelerations of ``cos(k theta)`` and ``sin(k theta)`` of unit
+        amplitude at the constant speed (the columns of a linear fit).
+    """
+    ck, sk = np.cos(k * theta), np.sin(k * theta)
+    if speed_ratio is None:
+        return ck, sk
+    m2 = speed_ratio ** 2
+    q = accel_ratio
+    return m2 * ck + q / k * sk, m2 * sk - q / k * ck
+
+
+def crank_angle(t, omega_rad_s: float, ripple_rad_s: float | None = None, depth_cos: float = 0,
+                depth_sin: float = 0):
+    """Crank angle of a motor whose speed ripples: ``omega (1 + depth cos(omega_r t + psi))``.
+
+    The angle is ``omega t + (depth omega / omega_r) sin(omega_r t + psi)``, written with
+    ``depth_cos = depth cos(psi)`` and ``depth_sin = depth sin(psi)`` (in which the
+    ripple is linear for a given ``omega_r``).
+
+    Parameters
+    ----------
+    t : array_like
+        Time in s.
+    omega_rad_s : float
+        The set speed omega.
+    ripple_rad_s : float, optional
+        The ripple's angular frequency omega_r (None: a constant speed).
+    depth_cos, depth_sin : float
+        The ripple's relative depth times cos and sin of its phase psi at t = 0.
+
+    Returns
+    -------
+    theta : ndarray
+        The crank angle in rad (0 at t = 0 without ripple).
+    speed_ratio : ndarray or None
+        theta' / omega (None without ripple).
+    accel_ratio : ndarray or None
+        theta'' / omega^2 (None without ripple).
+    """
+    t = np.asarray(t, float)
+    if ripple_rad_s is None:
+        return omega_rad_s * t, None, None
+    c, s = np.cos(ripple_rad_s * t), np.sin(ripple_rad_s * t)
+    d_cos = depth_cos * c - depth_sin * s          # depth cos(w_r t + psi)
+    d_sin = depth_cos * s + depth_sin * c          # depth sin(w_r t + psi)
+    theta = omega_rad_s * t + omega_rad_s / ripple_rad_s * d_sin
+    return theta, 1 + d_cos, -(ripple_rad_s / omega_rad_s) * d_sin
+
+def frame_acceleration_basis(t, omega_rad_s: float, n_harmonics: int, ripple=None):
+    """Columns of a frame acceleration periodic in the crank angle: an offset, then the two
+    quadratures of :func:`harmonic_acceleration` for each harmonic 1..n.
+
+    Parameters
+    ----------
+    t : array_like
+        Time in s.
+    omega_rad_s : float
+        The crank's set speed.
+    n_harmonics : int
+        The highest harmonic.
+    ripple : (float, float, float), optional
+        ``(ripple_rad_s, depth_cos, depth_sin)`` of :func:`crank_angle` (None: a constant speed).
+
+    Returns
+    -------
+    ndarray
+        Shape ``(len(t), 1 + 2 n_harmonics)``.
+    """
+    theta, speed, accel = crank_angle(t, omega_rad_s) if ripple is None else crank_angle(t, omega_rad_s, *ripple)
+    cols = [np.ones_like(theta)]
+    for k in range(1, n_harmonics + 1):
+        cols += harmonic_acceleration(k, theta, speed, accel)
+    return np.column_stack(cols)
 
 
 # --- the numerical route of the thesis, kept for comparison and the benchmark ---------
 
-def rocker_angle_rootfind(theta: float, geometry: ShakerGeometry = TABLE_6_1) -> float:
-    """Rocker angle for one crank angle by a scalar root find on (5.8a) (the thesis's route)."""
+def rocker_angle_rootfind(theta: float, geometry: ShakerGeometry) -> float:
+    """Rocker angle for one crank angle by a scalar root find on (5.8a) (the thesis's route).
+
+    Parameters
+    ----------
+    theta : float
+        Crank angle in rad.
+    geometry : ShakerGeometry
+        The linkage's dimensions.
+
+    Returns
+    -------
+    float
+        alpha in rad.
+    """
     g = geometry
     s = np.sqrt(g.r_CA**2 - g.r_d**2)
 
@@ -232,9 +504,24 @@ def rocker_angle_rootfind(theta: float, geometry: ShakerGeometry = TABLE_6_1) ->
     return brentq(residual, -bound, bound, xtol=1e-14)
 
 
-def frame_position_rootfind(x: float, theta: float, geometry: ShakerGeometry = TABLE_6_1) -> float:
+def frame_position_rootfind(x: float, theta: float, geometry: ShakerGeometry) -> float:
     """Frame height for one (x, theta) by scalar root finds on (5.26a) and on the actuator
-    constraint (5.25) for the carriage distance."""
+    constraint (5.25) for the carriage distance.
+
+    Parameters
+    ----------
+    x : float
+        Carriage position in mm.
+    theta : float
+        Crank angle in rad.
+    geometry : ShakerGeometry
+        The linkage's dimensions.
+
+    Returns
+    -------
+    float
+        y_E in mm.
+    """
     g = geometry
     alpha = rocker_angle_rootfind(theta, g)
     ra = float(actuator_length(x, g))

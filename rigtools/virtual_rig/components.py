@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from rigtools.physics.components import FrequencyInverter, Potentiometer
 from rigtools.records import Record, make_record
-from rigtools.physics.components import TABLE_6_2, TABLE_6_3, FrequencyInverter, Potentiometer
+from rigtools.rigs.shaker import TABLE_6_2, TABLE_6_3
 from rigtools.spectra import estimate_tone
 from rigtools.virtual_rig.shaker import VirtualShaker
 
@@ -23,8 +24,25 @@ __all__ = ["potentiometer_calibration", "inverter_experiment"]
 def potentiometer_calibration(strokes_mm=None, pot: Potentiometer = TABLE_6_2, ruler_step_mm: float = 0.5,
                               parallax_mm: float = 0.3, voltage_noise_V: float = 0.002,
                               seed: int = 1) -> Record:
-    """A ``potentiometer`` record: DAQ voltage and ruler stroke at a set of strokes (by default
-    about every 10 mm over the stroke)."""
+    """A ``potentiometer`` record: DAQ voltage and ruler stroke at a set of strokes.
+
+    Parameters
+    ----------
+    strokes_mm : array_like, optional
+        The true strokes (default: about every 10 mm over the stroke, jogged).
+    pot : Potentiometer
+        The potentiometer.
+    ruler_step_mm, parallax_mm : float
+        The ruler's divisions and the reading's parallax (rms).
+    voltage_noise_V : float
+        Rms noise of the DAQ's voltage.
+    seed : int
+        Seed of the generator.
+
+    Returns
+    -------
+    Record
+    """
     rng = np.random.default_rng(seed)
     if strokes_mm is None:  # roughly every 10 mm: the actuator is jogged, not positioned exactly
         x_true = np.clip(np.arange(0.0, 100.1, 10.0) + rng.uniform(-2.0, 2.0, 11), 0.0, 100.0)
@@ -39,7 +57,25 @@ def potentiometer_calibration(strokes_mm=None, pot: Potentiometer = TABLE_6_2, r
 
 def inverter_experiment(u_omega_V=None, inverter: FrequencyInverter = TABLE_6_3, slip_sd_rad_s: float = 0.25,
                         carriage_mm: float = 50.0, seed: int = 1) -> Record:
-    """An ``inverter`` record: control signal and the frame frequency estimated from the accelerometer."""
+    """An ``inverter`` record: control signal and the frame frequency estimated from the accelerometer.
+
+    Parameters
+    ----------
+    u_omega_V : array_like, optional
+        Control signals (default 0.5-4 V every 0.25 V).
+    inverter : FrequencyInverter
+        The motor on its inverter.
+    slip_sd_rad_s : float
+        Rms run-to-run scatter of the speed (the motor's slip).
+    carriage_mm : float
+        The carriage position of the runs.
+    seed : int
+        Seed of the generator.
+
+    Returns
+    -------
+    Record
+    """
     rng = np.random.default_rng(seed)
     u = np.arange(0.5, 4.01, 0.25) if u_omega_V is None else np.asarray(u_omega_V, float)
     rig = VirtualShaker(seed=seed)

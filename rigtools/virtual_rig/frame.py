@@ -30,8 +30,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rigtools.physics.linkage import crank_angle, frame_position_mounted
 from rigtools.records import Record, make_record
-from rigtools.physics.linkage import frame_position_mounted
 from rigtools.virtual_rig.shaker import G, Accelerometer, VirtualShaker
 
 __all__ = ["InverterMotor", "FrameRig", "ReferenceExciter", "frame_record"]
@@ -47,11 +47,14 @@ class InverterMotor:
     and so the speed, at twice the slip frequency (:meth:`slip_beat`); current
     ripple of the inverter does so at its own frequencies.
 
-    Attributes
+    Parameters
     ----------
-    ripple_Hz : frequency of the speed ripple (0 for none).
-    depth : relative depth of the speed ripple (0 for a constant speed).
-    phase_rad : phase of the ripple at t = 0.
+    ripple_Hz : float
+        Frequency of the speed ripple (0 for none).
+    depth : float
+        Relative depth of the speed ripple (0 for a constant speed).
+    phase_rad : float
+        Phase of the ripple at t = 0.
     """
 
     ripple_Hz: float = 0.0
@@ -70,19 +73,54 @@ class InverterMotor:
         """A ripple at twice the slip frequency, ``2 s f_e``, with ``f_e = p omega / (2 pi (1 - s))``
         the inverter's electrical frequency at crank speed ``omega`` (the shaft drives the crank
         directly, eq. 5.39) for a motor of ``pole_pairs`` pole pairs (the thesis's 1375 rpm at
-        50 Hz is a four-pole motor at a slip of 0.083)."""
+        50 Hz is a four-pole motor at a slip of 0.083).
+
+        Parameters
+        ----------
+        omega_rad_s : float
+            Crank speed.
+        slip : float
+            The motor's slip, in (0, 1).
+        depth : float
+            Relative depth of the ripple.
+        pole_pairs : int
+            The motor's pole pairs.
+        phase_rad : float
+            Phase of the ripple at t = 0.
+
+        Returns
+        -------
+        InverterMotor
+        """
         if not 0 < slip < 1:
             raise ValueError(f"slip must lie in (0, 1), got {slip!r}")
         f_e = pole_pairs * omega_rad_s / (2 * np.pi * (1 - slip))
         return cls(2 * slip * f_e, depth, phase_rad)
 
     def crank_angle(self, omega_rad_s: float, k, dt: float, phase0: float):
-        """Crank angle (rad) at the instants ``k dt`` for a set speed ``omega_rad_s``."""
-        theta = omega_rad_s * k * dt + phase0
+        """Crank angle at the instants ``k dt`` for a set speed (:func:`rigtools.physics.linkage.crank_angle`).
+
+        Parameters
+        ----------
+        omega_rad_s : float
+            The set speed.
+        k : array_like of int
+            Sample indices.
+        dt : float
+            The step in s.
+        phase0 : float
+            The crank angle at k = 0.
+
+        Returns
+        -------
+        ndarray
+            The crank angle in rad.
+        """
         if self.depth > 0:
-            w_r = 2 * np.pi * self.ripple_Hz
-            theta = theta + self.depth * omega_rad_s / w_r * np.sin(w_r * k * dt + self.phase_rad)
-        return theta
+            theta, _, _ = crank_angle(np.asarray(k) * dt, omega_rad_s, 2 * np.pi * self.ripple_Hz,
+                                      self.depth * np.cos(self.phase_rad), self.depth * np.sin(self.phase_rad))
+            return theta + phase0
+        return omega_rad_s * k * dt + phase0
 
 
 def _read(position_m, shaker: VirtualShaker, static_m_per_s2: float, lead: int, n: int, ratio: int,
@@ -108,13 +146,16 @@ def _timing(shaker: VirtualShaker):
 class FrameRig:
     """The shaker's frame accelerometer recorded in time at one operating point.
 
-    Attributes
+    Parameters
     ----------
-    shaker : the virtual shaker (linkage, accelerometer, DAQ and internal rates, run length).
-    motor : the motor on its inverter (speed ripple).
-    static_m_per_s2 : the static reading along the accelerometer's axis, gravity for the
-        vertical frame axis (0 for a channel zeroed before the sensor, which the CXL04LP3's
-        range still limits).
+    shaker : VirtualShaker
+        The virtual shaker (linkage, accelerometer, DAQ and internal rates, run length).
+    motor : InverterMotor
+        The motor on its inverter (speed ripple).
+    static_m_per_s2 : float
+        The static reading along the accelerometer's axis, gravity for the vertical frame
+        axis (0 for a channel zeroed before the sensor, which the CXL04LP3's range still
+        limits).
     """
 
     shaker: VirtualShaker = field(default_factory=VirtualShaker)
@@ -122,8 +163,23 @@ class FrameRig:
     static_m_per_s2: float = G
 
     def frame_acceleration(self, x_reported_mm: float, omega_rad_s: float, rng):
-        """One run: ``(time [s], a [m/s^2])`` at the DAQ rate, as
-        :meth:`VirtualShaker.frame_acceleration` with the motor's crank angle and gravity."""
+        """One run at the DAQ rate, as :meth:`VirtualShaker.frame_acceleration` with the motor's
+        crank angle and gravity.
+
+        Parameters
+        ----------
+        x_reported_mm : float
+            The carriage position targeted.
+        omega_rad_s : float
+            The set speed.
+        rng : numpy.random.Generator
+            The run's generator.
+
+        Returns
+        -------
+        (ndarray, ndarray)
+            Time in s and acceleration in m/s^2.
+        """
         s = self.shaker
         if not np.isfinite(omega_rad_s) or omega_rad_s <= 0:
             raise ValueError(f"omega_rad_s must be positive, got {omega_rad_s!r}")
@@ -138,8 +194,21 @@ class FrameRig:
         return np.arange(n) / s.daq_rate_hz, daq
 
     def record(self, x_reported_mm: float, omega_rad_s: float, title: str | None = None) -> Record:
-        """A ``shaker-frame`` record of one run at carriage position ``x_reported_mm`` and set
-        speed ``omega_rad_s``, seeded by the shaker's seed."""
+        """A ``shaker-frame`` record of one run, seeded by the shaker's seed.
+
+        Parameters
+        ----------
+        x_reported_mm : float
+            The carriage position targeted.
+        omega_rad_s : float
+            The set speed.
+        title : str, optional
+            The record's title.
+
+        Returns
+        -------
+        Record
+        """
         rng = np.random.default_rng(self.shaker.seed)
         t, a = self.frame_acceleration(x_reported_mm, omega_rad_s, rng)
         m = self.motor
@@ -156,7 +225,21 @@ class FrameRig:
 class ReferenceExciter:
     """The frame accelerometer on a calibration exciter: a Scotch yoke, whose table moves as a
     pure sinusoid ``stroke_mm sin(theta)``, on a speed-controlled motor, read through the
-    same channel as on the shaker (gravity included)."""
+    same channel as on the shaker (gravity included).
+
+    Parameters
+    ----------
+    accelerometer : Accelerometer
+        The channel.
+    motor : InverterMotor
+        The exciter's motor.
+    static_m_per_s2 : float
+        The static reading (gravity).
+    daq_rate_hz, internal_rate_hz, run_s : float
+        Sampling of the run.
+    seed : int
+        Seed of the generator.
+    """
 
     accelerometer: Accelerometer = field(default_factory=Accelerometer)
     motor: InverterMotor = field(default_factory=InverterMotor)
@@ -167,7 +250,21 @@ class ReferenceExciter:
     seed: int = 11
 
     def record(self, stroke_mm: float, omega_rad_s: float, title: str | None = None) -> Record:
-        """A ``shaker-frame`` record of the exciter at ``stroke_mm`` and ``omega_rad_s``."""
+        """A ``shaker-frame`` record of the exciter.
+
+        Parameters
+        ----------
+        stroke_mm : float
+            The table's amplitude.
+        omega_rad_s : float
+            The set speed.
+        title : str, optional
+            The record's title.
+
+        Returns
+        -------
+        Record
+        """
         if not np.isfinite(stroke_mm) or stroke_mm <= 0:
             raise ValueError(f"stroke_mm must be positive, got {stroke_mm!r}")
         if not np.isfinite(omega_rad_s) or omega_rad_s <= 0:
@@ -188,7 +285,21 @@ class ReferenceExciter:
 
 def frame_record(time_s, accel_m_per_s2, sample_rate_hz: float, **metadata) -> Record:
     """A ``shaker-frame`` record from sampled acceleration, times rounded to 1 us and
-    accelerations to 0.01 mm/s^2 (far below one DAQ step of 6 mm/s^2)."""
+    accelerations to 0.01 mm/s^2 (far below one DAQ step of 6 mm/s^2).
+
+    Parameters
+    ----------
+    time_s, accel_m_per_s2 : array_like
+        The samples.
+    sample_rate_hz : float
+        The sampling rate.
+    **metadata
+        Further metadata (title, source, ...).
+
+    Returns
+    -------
+    Record
+    """
     t = np.asarray(time_s, float)
     a = np.asarray(accel_m_per_s2, float)
     return make_record("shaker-frame", {"time [s]": np.round(t, 6), "a [m/s^2]": np.round(a, 5)},
