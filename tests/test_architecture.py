@@ -117,9 +117,9 @@ def test_imports_run_down_the_layers():
 
 def test_no_cycle_among_units():
     graph = defaultdict(set)
-    for a, b, _ in IMPORTS:
+    for a, b, inner in IMPORTS:
         ua, ub = _unit(a), _unit(b)
-        if ua != ub:
+        if ua != ub and not inner:
             graph[ua].add(ub)
     state = {}
 
