@@ -1,5 +1,4 @@
-"""The hammer test (rigtools.identification.hammer), the virtual platform axis (rigtools.virtual_rig.platform_axis)
-and the axis-dynamics kind: closed forms, planted truths, the records of data/platform and refusals."""
+"""The hammer test (rigtools.identification.hammer) against planted modes and closed forms, with the virtual axis's hammer test."""
 import math
 from pathlib import Path
 
@@ -14,7 +13,10 @@ import pytest  # noqa: E402
 from scipy import signal  # noqa: E402
 
 from rigtools.diagnosis import NotIdentifiable, diagnose  # noqa: E402
-from rigtools.diagnosis.kinds.axis_dynamics import AxisDynamics, belt_filter, plot_held_out_force  # noqa: E402
+from rigtools.diagnosis.kinds.axis_dynamics import AxisDynamics  # noqa: E402
+from rigtools.figures.platform import plot_held_out_force  # noqa: E402
+from rigtools.figures import hammer as hf  # noqa: E402
+from rigtools.physics.axis import screw_over_motor_filter as belt_filter  # noqa: E402
 from rigtools.identification import hammer as hm
 from rigtools.physics.axis import belt_modes
 from rigtools.rigs.platform import axis
@@ -35,7 +37,26 @@ def _close_figures():
     plt.close("all")
 
 
-# -- closed forms ---------------------------------------------------------------------------
+
+
+def _planted(f0=40.0, zeta=0.02, R0=0.08, A=0.03, hits=4, n=16384, noise=0.0, seed=0):
+    """Half-sine hits through H(s) = R0 + A s^2 / (s^2 + 2 zeta w0 s + w0^2), computed by lsim."""
+    w0 = TAU * f0
+    sys = ct.tf([R0 + A, 2 * zeta * w0 * R0, w0 ** 2 * R0], [1, 2 * zeta * w0, w0 ** 2])
+    t = np.arange(n) / FS
+    rng = np.random.default_rng(seed)
+    forces, accels = [], []
+    for _ in range(hits):
+        width = 1e-3 * rng.uniform(0.9, 1.1)
+        f = np.where((t >= 0.05) & (t <= 0.05 + width), 200 * np.sin(np.pi * (t - 0.05) / width), 0.0)
+        a = ct.forced_response(sys, t, f).outputs
+        forces.append(f + noise * rng.standard_normal(n))
+        accels.append(a + noise * 1e-3 * rng.standard_normal(n))
+    return t, np.array(forces), np.array(accels)
+
+
+
+
 
 @pytest.mark.parametrize("name", ["x", "y", "z"])
 def test_belt_stiffness_inverts_the_free_free_mode(name):
@@ -68,24 +89,6 @@ def test_linearised_mode_is_the_free_free_mode():
     c = 1.5e-3
     extra = c / (2 * TAU * 48.0 * p.J_star_kgm2 * (1 + p.J_star_kgm2 / p.J_motor_star_kgm2))
     assert hm.linearised_modes(p, c_Nms=c)["zeta"] == pytest.approx(0.02 + extra, rel=0.02)
-
-
-# -- the FRF of a known system ----------------------------------------------------------------
-
-def _planted(f0=40.0, zeta=0.02, R0=0.08, A=0.03, hits=4, n=16384, noise=0.0, seed=0):
-    """Half-sine hits through H(s) = R0 + A s^2 / (s^2 + 2 zeta w0 s + w0^2), computed by lsim."""
-    w0 = TAU * f0
-    sys = ct.tf([R0 + A, 2 * zeta * w0 * R0, w0 ** 2 * R0], [1, 2 * zeta * w0, w0 ** 2])
-    t = np.arange(n) / FS
-    rng = np.random.default_rng(seed)
-    forces, accels = [], []
-    for _ in range(hits):
-        width = 1e-3 * rng.uniform(0.9, 1.1)
-        f = np.where((t >= 0.05) & (t <= 0.05 + width), 200 * np.sin(np.pi * (t - 0.05) / width), 0.0)
-        a = ct.forced_response(sys, t, f).outputs
-        forces.append(f + noise * rng.standard_normal(n))
-        accels.append(a + noise * 1e-3 * rng.standard_normal(n))
-    return t, np.array(forces), np.array(accels)
 
 
 def test_h1_of_a_known_system():
@@ -154,8 +157,6 @@ def test_refusals_of_hammer_records():
         hm.belt_stiffness(48.0, 0.0, 1e-5)
 
 
-# -- the virtual axis ---------------------------------------------------------------------------
-
 def test_controller_places_the_rigid_poles():
     c = PositionController.design(11.0, bandwidth_Hz=4.0, damping=0.7)
     w = TAU * 4.0
@@ -215,89 +216,37 @@ def test_closed_loop_run_and_its_record():
     assert rec.columns == ["time [s]", "force [N]", "position [m]"]
 
 
-# -- the kind ------------------------------------------------------------------------------------
+# -- encoder records: the inverse dynamics' tools -------------------------------------------------
 
-def test_belt_filter_gain_and_pole():
-    b, a = belt_filter(48.0, 0.865, 0.02, 0.0, 1000.0)
-    w, h = signal.freqz(b, a, worN=[0.01, 48.0 * math.sqrt(0.135)], fs=1000.0)
-    assert abs(h[0]) == pytest.approx(1.0, abs=1e-6)
-    assert abs(h[1]) > 10.0   # the screw side's resonance against the motor
-
-
-def _exact_record(Fc=12.0, F0=-4.0, M=9.0, c=150.0, seconds=6.0, noise=0.5, seed=0):
-    t = np.arange(int(seconds * 1000)) / 1000.0
-    ref = multisine_reference([0.4, 0.9, 1.7, 2.6], 0.02, seed=seed)
-    h = 1e-5
-    x = ref(t)
-    v = (ref(t + h) - ref(t - h)) / (2 * h)
-    a = (ref(t + h) - 2 * x + ref(t - h)) / h ** 2
-    rng = np.random.default_rng(seed)
-    F = M * a + c * v + Fc * np.sign(v) + F0 + noise * rng.standard_normal(t.size)
-    return make_record("axis-dynamics", {"time [s]": t, "force [N]": F, "position [m]": np.round(x / 2e-6) * 2e-6})
+def test_five_point_derivative_of_a_polynomial_is_exact():
+    t = np.arange(50) * 1e-3
+    d = hm.five_point_derivative(3 * t ** 3 - t, 1e-3)
+    np.testing.assert_allclose(d[2:-2], 9 * t[2:-2] ** 2 - 1, rtol=1e-9, atol=1e-9)
 
 
-def test_inverse_dynamics_of_an_exact_record():
-    result = diagnose(_exact_record())
-    assert set(result.causes) == {"coulomb", "force-offset"}
-    p = result.extended_parameters
-    assert p["M_kg"] == pytest.approx(9.0, rel=0.01)
-    assert p["c_Ns_per_m"] == pytest.approx(150.0, rel=0.03)
-    assert p["Fc_N"] == pytest.approx(12.0, rel=0.02)
-    assert p["F0_N"] == pytest.approx(-4.0, abs=0.1)
-    assert not result.unexplained
-    h = plot_held_out_force(result)
-    assert len(h.lines) == 3
+def test_fractional_delay_is_a_linear_phase():
+    n = 1000
+    t = np.arange(n)
+    x = np.sin(2 * np.pi * 5 * t / n)[:, None]
+    np.testing.assert_allclose(hm.fractional_delay(x, 0.5)[:, 0], np.sin(2 * np.pi * 5 * (t - 0.5) / n), atol=1e-9)
+    assert hm.fractional_delay(x, 0) is x
 
 
-def test_refusals_of_axis_dynamics_records():
-    kind = AxisDynamics()
-    t = np.arange(1000) / 1000.0
-    with pytest.raises(NotIdentifiable, match="too short"):
-        kind.prepare(make_record("axis-dynamics", {"time [s]": t, "force [N]": np.sin(t), "position [m]": 1e-3 * t}))
-    t = np.arange(3000) / 1000.0
-    with pytest.raises(NotIdentifiable, match="does not move"):
-        kind.prepare(make_record("axis-dynamics", {"time [s]": t, "force [N]": np.sin(t), "position [m]": np.zeros(3000)}))
-    with pytest.raises(NotIdentifiable, match="constant"):
-        kind.prepare(make_record("axis-dynamics", {"time [s]": t, "force [N]": np.ones(3000),
-                                                   "position [m]": 0.01 * np.sin(TAU * t)}))
-    t = np.arange(600) / 100.0
-    with pytest.raises(NotIdentifiable, match="200 Hz"):
-        kind.prepare(make_record("axis-dynamics", {"time [s]": t, "force [N]": np.sin(t), "position [m]": 0.01 * np.sin(t)}))
+def test_reversals_and_the_samples_near_them():
+    t = np.arange(2000) / 1000.0
+    x = 0.01 * np.sin(TAU * t)
+    v = 0.01 * TAU * np.cos(TAU * t)
+    turns = hm.reversals(v, 1e-3)
+    assert len(turns) == 4                                 # cos changes sign at 0.25, 0.75, 1.25, 1.75 s
+    near = hm.near_reversals(x, v, 1e-3, 5e-4)
+    assert near[250] and near[750] and not near[0] and not near[500]
+    assert np.all(np.abs(np.abs(x[near]) - 0.01) < 5e-4)
 
 
-def test_causes_the_excitation_cannot_identify_are_named():
-    # one direction only: Coulomb friction is an offset
-    lab = VirtualAxis(AxisHardware(axis("x"), rigid=True), seed=5)
-    rec = lab.record(lambda t: 0.02 * np.asarray(t) + 0.003 * np.sin(TAU * 1.3 * np.asarray(t)), 4.0)
-    result = diagnose(rec)
-    notes = " ".join(result.notes)
-    assert "coulomb not tested" in notes and "10 % in each direction" in notes
-    assert "coulomb" not in result.causes and "stribeck" not in result.causes
-
-
-def test_the_records_of_data_platform():
-    x = diagnose(str(ROOT / "data/platform/axis_x.csv"))
-    assert {"coulomb", "force-offset"} <= set(x.causes)
-    assert x.extended_parameters["F0_N"] == pytest.approx(4.6, abs=0.8)
-    belt = diagnose(str(ROOT / "data/platform/axis_belt.csv"))
-    assert belt.causes[0] == "belt-resonance"
-    assert belt.findings[0].parameters["f_Hz"] == pytest.approx(belt_modes(axis("y"))["locked_motor_Hz"], rel=0.05)
-    clean = diagnose(str(ROOT / "data/platform/axis_clean.csv"))
-    assert clean.findings == [] and not clean.unexplained
-    assert any("belt-resonance not tested" in note for note in clean.notes)   # a 3 Hz multisine cannot show it
-    assert clean.nominal_parameters["M_kg"] == pytest.approx(axis("x").effective_mass_kg, rel=0.02)
-    assert clean.nominal_parameters["c_Ns_per_m"] == pytest.approx(133.0, rel=0.05)
-
-
-def test_figures_of_the_hammer_test():
-    lab = VirtualAxis(AxisHardware(axis("x"), drive=Drive()), seed=6)
-    test = lab.hammer_test(n_hits=2, record_s=1.0)
-    h = hm.plot_hits(test.time, test.force, test.acceleration)
-    assert len(h.axes) == 2 and h.lines[0].get_ydata().max() > 150
-    frf = hm.frf_h1(test.force, test.acceleration, FS, test.pretrigger_s)
-    h = hm.plot_frf(frf, models={"nominal": ([30.0, 60.0], [0.1, 0.1])})
-    assert h.axes[1].get_ylabel() == "coherence [-]"
-    h = hm.plot_accelerance(axis("x"), 45.0, 0.03, measured=frf)
-    assert "45.0 Hz" in h.lines[-1].get_label()
-    f, amp = hm.acceleration_spectrum(test.acceleration, FS)
-    assert len(hm.plot_spectrum(f, amp, mark_Hz=48.0).texts) == 1
+def test_encoder_band_ends_where_the_counts_noise_takes_over():
+    fs, q = 1000.0, 2e-6
+    t = np.arange(6000) / fs
+    x = np.round(0.01 * np.sin(TAU * 2.0 * t) / q) * q
+    f = hm.encoder_band_Hz(x, 1 / fs, q, 100.0)
+    assert 10.0 <= f < 100.0
+    assert hm.encoder_band_Hz(0.01 * np.sin(TAU * 2.0 * t), 1 / fs, 1e-12, 100.0) == pytest.approx(100.0, abs=2.0)
