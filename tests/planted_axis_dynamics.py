@@ -1,7 +1,8 @@
 """Seeded random ``axis-dynamics`` records with a planted cause, made by two routes.
 
-Neither route uses the catalogue's equations (inverse dynamics of filtered
-encoder readings, sign(v), a Gaussian Stribeck hump, the belt's G(s)):
+Neither route uses the catalogue's inverse dynamics (filtered encoder readings,
+sign(v), the belt's G(s)); the rig's friction is the package's law (a Gaussian
+Stribeck hump, as the catalogue's), the second route's its own (a tanh-exponential hump):
 
 * ``rig``: the virtual platform axis (:mod:`rigtools.virtual_rig.platform_axis`):
   two inertias on a belt or one rigid inertia, Karnopp stick-slip friction at
