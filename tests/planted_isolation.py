@@ -11,7 +11,7 @@ reading):
   latency, the torque clipped and converted by a 16-bit DAC; the planted effects
   are its own options (a mode under the top accelerometer, an extra latency in
   steps of 0.25 ms, a lower torque limit, an extra 2nd-order low-pass).
-* ``ode``: a lumped model written here from the equations of motion, the
+* ``ode`` (tests/independent_isolation.py, numpy and scipy only): a lumped model from the equations of motion, the
   screw and motor inertias on the belt with a smooth (tanh) Coulomb friction,
   integrated by fourth-order Runge-Kutta at 4 kHz together with the analogue
   electronics: the accelerometer on a spring-damper mount (a small mass), the
@@ -55,13 +55,13 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy import signal
 
+from independent_isolation import base_motion, ode_record
 from rigtools.design.compensation import compensation_torque
+from rigtools.design.vibration import paper_design
 from rigtools.physics.friction import Friction
-from rigtools.rigs.platform import axis
-from rigtools.design.vibration import paper_design, position_gains
 from rigtools.records import make_record
+from rigtools.rigs.platform import axis
 from rigtools.virtual_rig.platform import PlatformHardware, Sensors, VirtualPlatformAxis
 
 #: the causes :func:`draw_cases` plants (friction cases come from :func:`draw_friction_cases`)
@@ -211,42 +211,6 @@ def curve_compensation(friction: Friction, share: float):
 
 
 # --------------------------------------------------------------------------------------------
-# the base excitation, a continuous function of time
-
-
-def base_motion(case: Case):
-    """a_b(t) [m/s^2]: the case's excitation faded in over 0.5 s (a half cosine)."""
-    rng = np.random.default_rng(case.seed + 1)
-    f0, f1, amp, dur = case.f0_Hz, case.f1_Hz, case.amplitude, case.duration_s
-    if case.excitation == "sweep":
-        k = (f1 - f0) / dur
-
-        def shape(t):
-            return np.sin(TAU * (f0 * t + 0.5 * k * t * t))
-        peak = 1.0
-    else:
-        count = 12 if case.excitation == "multisine" else 150
-        if case.excitation == "multisine":
-            f = np.geomspace(f0, f1, count)
-        else:
-            f = rng.uniform(f0, f1, count)
-        ph = rng.uniform(0, TAU, count)
-        a = 1.0 / np.sqrt(count)
-
-        def shape(t):
-            t = np.atleast_1d(t)
-            return a * np.sin(TAU * np.outer(t, f) + ph).sum(axis=1)
-        probe = shape(np.linspace(0, dur, 4000))
-        peak = float(np.max(np.abs(probe)))
-
-    def a_b(t):
-        t = np.asarray(t, dtype=float)
-        ramp = 0.5 * (1 - np.cos(np.pi * np.clip(t / 0.5, 0, 1)))
-        return amp / peak * ramp * np.reshape(shape(t.ravel()), t.shape)
-    return a_b
-
-
-# --------------------------------------------------------------------------------------------
 # route 1: the lead's virtual platform
 
 
@@ -279,206 +243,13 @@ def _rig_record(case: Case, limit_Nm=None):
 
 
 # --------------------------------------------------------------------------------------------
-# route 2: equations of motion and analogue electronics, integrated here
-
-
-class _OdePlatform:
-    """The y axis, its accelerometers and its controller, integrated by RK4 at 4 kHz."""
-
-    def __init__(self, case: Case, limit_Nm: float):
-        self.case = case
-        # RK4 at 2 kHz, at 4 kHz with a stiff sensor mount
-        self.SUB = 4 if case.cause in ("resonance", "friction") else 2
-        p = self.p = axis("y")
-        d = self.d = paper_design("y")
-        self.limit = limit_Nm
-        r = p.r_m_per_rad
-        Js, Jm = p.J_star_kgm2, p.J_motor_star_kgm2
-        k, cb, cv = p.k_belt_Nm_per_rad, p.c_belt_Nms_per_rad, p.c_Nms
-        self.r, self.Js, self.M = r, Js, p.moving_mass_kg
-        cond = d.conditioning
-        wh, wl = TAU * cond.highpass_Hz, TAU * cond.lowpass_Hz
-        # states: 0 w, 1 w_m, 2 th, 3 th_m | top: 4 e, 5 e' (mount), 6 rc, 7 sk, 8 sk', 9 f, 10 f' |
-        # base: 11 rc, 12 sk, 13 sk'
-        n = 14
-        A = np.zeros((n, n))
-        # screw: Js w' = -cv w - cb (w - w_m) - k (th - th_m) - M r a_b - friction
-        A[0, 0], A[0, 1], A[0, 2], A[0, 3] = -(cv + cb) / Js, cb / Js, -k / Js, k / Js
-        # motor: Jm w_m' = T - cb (w_m - w) - k (th_m - th)
-        A[1, 0], A[1, 1], A[1, 2], A[1, 3] = cb / Jm, -cb / Jm, k / Jm, -k / Jm
-        A[2, 0] = A[3, 1] = 1.0
-        self.A_plant = A[:4, :4].copy()
-        self.bT = np.zeros(n)
-        self.bT[1] = 1.0 / Jm
-        self.bA = np.zeros(n)
-        self.bA[0] = -self.M * r / Js
-        self.bF = np.zeros(n)
-        self.bF[0] = -1.0 / Js
-        self.A = A
-        self.wh, self.wl = wh, wl
-        self.mount = (TAU * case.size, case.zeta) if case.cause == "resonance" else None
-        self.extra = TAU * case.size if case.cause == "sensor-filter" else None
-        self.n = n
-        self.coulomb = case.coulomb_Nm
-        if case.cause == "friction":
-            self.static = case.static_ratio * case.coulomb_Nm
-            self.vs = case.stribeck_rad_per_s
-        else:
-            self.static, self.vs = case.coulomb_Nm, 1.0
-
-    def _rhs(self, x, T, ab):
-        p = self.A @ x[:14]
-        dx = p + self.bT * T + self.bA * ab
-        fr = self._law(x[0]) * math.tanh(x[0] / (0.2 if self.case.cause == "friction" else 0.05))
-        dx[0] -= fr / self.Js
-        acc = dx[0]                       # screw's angular acceleration
-        a_top = ab + self.r * acc
-        # the accelerometer's mount: e = x_s - x_top, e'' = -a_top - 2 z w e' - w^2 e
-        if self.mount is not None:
-            w, z = self.mount
-            dx[4] = x[5]
-            dx[5] = -a_top - 2 * z * w * x[5] - w * w * x[4]
-            a_s = -2 * z * w * x[5] - w * w * x[4]
-        else:
-            a_s = a_top
-        # AC coupling (RC): rc' = -wh rc + a_s, output a_s - wh rc
-        dx[6] = -self.wh * x[6] + a_s
-        hp = a_s - self.wh * x[6]
-        # Sallen-Key anti-alias: sk'' = wl^2 (hp - sk) - sqrt2 wl sk'
-        dx[7] = x[8]
-        dx[8] = self.wl ** 2 * (hp - x[7]) - math.sqrt(2) * self.wl * x[8]
-        if self.extra is not None:
-            wf = self.extra
-            dx[9] = x[10]
-            dx[10] = wf * wf * (x[7] - x[9]) - math.sqrt(2) * wf * x[10]
-        dx[11] = -self.wh * x[11] + ab
-        dx[12] = x[13]
-        dx[13] = self.wl ** 2 * (ab - self.wh * x[11] - x[12]) - math.sqrt(2) * self.wl * x[13]
-        return dx
-
-    def _law(self, w):
-        """The friction's level at speed w: Coulomb with an exponential Stribeck bump."""
-        return self.coulomb + (self.static - self.coulomb) * math.exp(-abs(w) / self.vs)
-
-    def _rk4(self, x, T, t, h, a_b):
-        a0, a1, a2 = a_b(t), a_b(t + 0.5 * h), a_b(t + h)
-        k1 = self._rhs(x, T, a0)
-        k2 = self._rhs(x + 0.5 * h * k1, T, a1)
-        k3 = self._rhs(x + 0.5 * h * k2, T, a1)
-        k4 = self._rhs(x + h * k3, T, a2)
-        return x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
-
-    def _controller(self):
-        """Difference equations of the design's controller at 1 kHz, coded here: the regulator
-        (12) and the notch by Tustin with the transform pre-warped at the notch (as the design
-        specifies), factor by factor; the derivative a backward difference through the design's
-        first-order filter, as the controller's code does it."""
-        d, dt = self.d, 1.0 / FS
-        wn = TAU * d.notch_Hz
-        c = wn / math.tan(wn * dt / 2)         # s = c (z - 1)/(z + 1), exact at the notch
-        wz, wp = TAU * d.zero_Hz, TAU * d.pole_Hz
-        mu = d.mu_Nm_per_m_s2 * self.case.loop_gain
-
-        def tustin(num, den):
-            """Bilinear map of a polynomial ratio in s (highest power first) with constant c."""
-            order = max(len(num), len(den)) - 1
-            num = np.r_[np.zeros(order + 1 - len(num)), num]
-            den = np.r_[np.zeros(order + 1 - len(den)), den]
-            def term(i):    # c^(n-i) (z - 1)^(n-i) (z + 1)^i, coefficients in z (highest first)
-                out = np.array([c ** (order - i)])
-                for _ in range(order - i):
-                    out = np.polymul(out, [1.0, -1.0])
-                for _ in range(i):
-                    out = np.polymul(out, [1.0, 1.0])
-                return out
-            b = sum(num[i] * term(i) for i in range(order + 1))
-            a = sum(den[i] * term(i) for i in range(order + 1))
-            return b / a[0], a / a[0]
-
-        b_ll, a_ll = tustin([mu / wz, mu], [1.0 / wp, 1.0])
-        b_n, a_n = tustin([1.0, 2 * d.notch_depth * wn, wn ** 2], [1.0, 2 * d.notch_width * wn, wn ** 2])
-        kp, kd = position_gains(d)
-        a_f = math.exp(-TAU * d.derivative_filter_Hz * dt)
-        b_d, a_d = np.array([kd * (1 - a_f) / dt, -kd * (1 - a_f) / dt]), np.array([1.0, -a_f])
-        a_v = math.exp(-TAU * d.compensation_filter_Hz * dt)
-        return (b_ll, a_ll), (b_n, a_n), kp, (b_d, a_d), a_v
-
-    def run(self):
-        case = self.case
-        rng = np.random.default_rng(case.seed)
-        n = int(round(case.duration_s * FS))
-        dt = 1.0 / FS
-        h = dt / self.SUB
-        fine = 0.5 * h
-        a_fine = base_motion(case)(np.arange(int(round(case.duration_s / fine)) + 2 * self.SUB + 4) * fine)
-
-        def a_b(tt):
-            # the base acceleration on a grid of half steps, linear between (the split steps fall between)
-            q = tt / fine
-            i = int(q)
-            return a_fine[i] + (q - i) * (a_fine[i + 1] - a_fine[i])
-        (b_ll, a_ll), (b_n, a_n), kp, (b_d, a_d), a_v = self._controller()
-        z_ll = np.zeros(1)
-        z_n = np.zeros(2)
-        z_d = np.zeros(1)
-        lsb = 100.0 / 2 ** 16
-        count = TAU / 10000
-        dac = 2 * self.limit / 2 ** 16
-        cv = self.d.viscous_compensation * self.p.c_Nms / self.r
-        # the torque applied: one sample of latency plus the planted delay (whole samples and a fraction)
-        delay = 1.0 + (case.size * FS if case.cause == "time-delay" else 0.0)
-        m_delay = int(math.floor(delay))
-        frac = delay - m_delay
-        queue = [0.0] * (m_delay + 2)
-        x = np.zeros(self.n)
-        xe_prev, v_f = 0.0, 0.0
-        top, base, cmd = np.zeros(n), np.zeros(n), np.zeros(n)
-        out_row = 9 if self.extra is not None else 7
-        for k in range(n):
-            t = k * dt
-            top_m = round((x[out_row] + case.accel_noise * rng.standard_normal()) / lsb) * lsb
-            base_m = round((x[12] + case.accel_noise * rng.standard_normal()) / lsb) * lsb
-            xe = round(x[3] / count) * count * self.r
-            y_ll, z_ll = signal.lfilter(b_ll, a_ll, [top_m], zi=z_ll)
-            y_n, z_n = signal.lfilter(b_n, a_n, y_ll, zi=z_n)
-            y_d, z_d = signal.lfilter(b_d, a_d, [-xe], zi=z_d)
-            v = (xe - xe_prev) / dt if k else 0.0
-            xe_prev = xe
-            v_f = a_v * v_f + (1 - a_v) * v
-            if case.cause == "friction" and case.compensation_share:
-                # a share of the law and its viscous slope on the filtered speed, nothing in the dead band
-                w_f = v_f / self.r
-                comp = (case.compensation_share * (math.copysign(self._law(w_f), w_f) + self.p.c_Nms * w_f)
-                        if abs(w_f) >= DEAD_BAND_RAD_PER_S else 0.0)
-            else:
-                comp = cv * v_f
-            u = -float(y_n[0]) + kp * (-xe) + float(y_d[0]) + comp
-            tq = round(min(max(u, -self.limit), self.limit) / dac) * dac
-            top[k], base[k], cmd[k] = top_m, base_m, u
-            queue.append(tq)
-            new, old = queue[-1 - m_delay], queue[-2 - m_delay]
-            # one sample of plant: the old torque for frac of it, then the new
-            pieces = [(frac * dt, old), ((1 - frac) * dt, new)] if frac > 1e-9 else [(dt, new)]
-            tt = t
-            for span, T in pieces:
-                steps = max(1, int(round(span / h)))
-                hh = span / steps
-                for _ in range(steps):
-                    x = self._rk4(x, T, tt, hh, a_b)
-                    tt += hh
-            del queue[0]
-        return np.arange(n) * dt, base, top, cmd
-
-
-def _ode_record(case: Case, limit_Nm=None):
-    limit = limit_Nm if limit_Nm is not None else axis("y").torque_max_Nm
-    return _OdePlatform(case, limit).run()
+# route 2: equations of motion and analogue electronics, integrated in tests/independent_isolation.py
 
 
 def make_case_record(case: Case):
     """The record of ``case``; for a saturation, the limit is ``saturation_fraction`` of the peak
     command of the same run without it (the command as the route's controller computed it)."""
-    route = _rig_record if case.route == "rig" else _ode_record
+    route = _rig_record if case.route == "rig" else ode_record
     limit = None
     if case.cause == "command-saturation":
         t, _, _, cmd = route(case)

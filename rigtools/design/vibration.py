@@ -59,7 +59,49 @@ TAU = 2 * math.pi
 
 @dataclass(frozen=True)
 class VibrationDesign:
-    """Everything that defines the controller of one axis."""
+    """Everything that defines the controller of one axis.
+
+    Attributes
+    ----------
+    axis : AxisParameters
+        See the summary above.
+    mu_Nm_per_m_s2 : float
+        See the summary above.
+    pole_Hz : float
+        See the summary above.
+    zero_Hz : float
+        See the summary above.
+    notch_Hz : float | None
+        None: no notch
+    notch_depth : float
+        Zeta of the notch's zeros
+    notch_width : float
+        Zeta of its poles
+    position_Hz : float
+        See the summary above.
+    position_damping : float
+        See the summary above.
+    derivative_filter_Hz : float
+        See the summary above.
+    conditioning : Conditioning
+        See the summary above.
+    sample_rate_Hz : float
+        See the summary above.
+    integral_Hz : float
+        See the summary above.
+    feedforward : float
+        Share of the base-acceleration feedforward (0..1)
+    viscous_compensation : float
+        Share of the viscous torque c v_m / r fed forward (Sec. V.B)
+    compensation_filter_Hz : float
+        Low-pass on the encoder speed the compensation uses
+    predicted_speed : bool
+        See the summary above.
+    position_integral_Hz : float
+        Integral action of the position loop (drift)
+    name : str
+        See the summary above.
+    """
 
     axis: AxisParameters
     mu_Nm_per_m_s2: float
@@ -89,7 +131,17 @@ class VibrationDesign:
 
 
 def regulator(d: VibrationDesign) -> ct.TransferFunction:
-    """R(s) of eq. (12), times an optional integral term (1 + omega_i/s)."""
+    """R(s) of eq. (12), times an optional integral term (1 + omega_i/s).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+
+    Returns
+    -------
+    ct.TransferFunction
+    """
     wz, wp = TAU * d.zero_Hz, TAU * d.pole_Hz
     R = d.mu_Nm_per_m_s2 * (1 + _s / wz) / (1 + _s / wp)
     if d.integral_Hz:
@@ -98,7 +150,21 @@ def regulator(d: VibrationDesign) -> ct.TransferFunction:
 
 
 def notch(f_Hz: float, depth: float = 0.05, width: float = 0.5) -> ct.TransferFunction:
-    """N(s) = (s^2 + 2 depth w s + w^2) / (s^2 + 2 width w s + w^2): depth/width at f."""
+    """N(s) = (s^2 + 2 depth w s + w^2) / (s^2 + 2 width w s + w^2): depth/width at f.
+
+    Parameters
+    ----------
+    f_Hz : array_like
+        Frequencies [Hz].
+    depth : float
+        Damping ratio of the notch's zeros.
+    width : float
+        Damping ratio of the notch's poles.
+
+    Returns
+    -------
+    ct.TransferFunction
+    """
     w = TAU * f_Hz
     return (_s ** 2 + 2 * depth * w * _s + w ** 2) / (_s ** 2 + 2 * width * w * _s + w ** 2)
 
@@ -106,7 +172,17 @@ def notch(f_Hz: float, depth: float = 0.05, width: float = 0.5) -> ct.TransferFu
 
 
 def position_gains(d: VibrationDesign) -> tuple[float, float]:
-    """(K_p [N m/m], K_d [N m s/m]) placing the rigid axis's poles at f_n, zeta_n."""
+    """(K_p [N m/m], K_d [N m s/m]) placing the rigid axis's poles at f_n, zeta_n.
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+
+    Returns
+    -------
+    tuple[float, float]
+    """
     p = d.axis
     m = p.J_total_kgm2 / p.r_m_per_rad          # torque per m/s^2 of travel
     w = TAU * d.position_Hz
@@ -115,7 +191,17 @@ def position_gains(d: VibrationDesign) -> tuple[float, float]:
 
 
 def position_controller(d: VibrationDesign) -> ct.TransferFunction:
-    """T_pos = -(K_p + K_d s/(1 + s/w_f)) x_m, on the motor encoder."""
+    """T_pos = -(K_p + K_d s/(1 + s/w_f)) x_m, on the motor encoder.
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+
+    Returns
+    -------
+    ct.TransferFunction
+    """
     kp, kd = position_gains(d)
     wf = TAU * d.derivative_filter_Hz
     C = kp + kd * _s / (1 + _s / wf)
@@ -127,7 +213,19 @@ def position_controller(d: VibrationDesign) -> ct.TransferFunction:
 def acceleration_controller(d: VibrationDesign, with_conditioning: bool = True) -> ct.StateSpace:
     """C_a(s) = R N H_c from the true top acceleration to the torque (sign: T = -C_a a),
     as a series of small state-space blocks (a product of transfer functions of this
-    order loses digits when converted to state space)."""
+    order loses digits when converted to state space).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    with_conditioning : bool
+        Include the accelerometer's conditioning H_c.
+
+    Returns
+    -------
+    ct.StateSpace
+    """
     blocks = [ct.ss(regulator(d))]
     if d.notch_Hz:
         blocks.append(ct.ss(notch(d.notch_Hz, d.notch_depth, d.notch_width)))
@@ -149,7 +247,25 @@ def closed_loop(d: VibrationDesign, rigid: bool = False, with_conditioning: bool
     """The axis with both loops closed: inputs [a_b, x_ref, T_ext], outputs [a_top, x, x_m, T_m].
 
     ``delay_s`` adds a Pade(3) delay to the acceleration path (computation and
-    sampling, about 1.5 samples at 1 kHz for a ZOH with one sample of latency)."""
+    sampling, about 1.5 samples at 1 kHz for a ZOH with one sample of latency).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    rigid : bool
+        Take the belt as rigid.
+    with_conditioning : bool
+        Include the accelerometer's conditioning H_c.
+    delay_s : float
+        A latency added as a Pade(3) delay [s].
+    acceleration_loop : bool
+        Close the acceleration loop (else the position loop alone).
+
+    Returns
+    -------
+    ct.StateSpace
+    """
     P = rigid_plant(d.axis) if rigid else base_excited_plant(d.axis)
     P = _named(P, ["T_m", "a_b"], ["a_top", "x", "v", "x_m", "v_m"], "plant")
     Ca = acceleration_controller(d, with_conditioning) if acceleration_loop else ct.tf([0.0], [1.0])
@@ -188,39 +304,121 @@ def closed_loop(d: VibrationDesign, rigid: bool = False, with_conditioning: bool
 
 
 def transmissibility(d: VibrationDesign, f_Hz, **kw) -> np.ndarray:
-    """|a_top / a_b| of the closed loop at frequencies ``f_Hz``."""
+    """|a_top / a_b| of the closed loop at frequencies ``f_Hz``.
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    f_Hz : array_like
+        Frequencies [Hz].
+    **kw : keyword arguments
+        Passed to :func:`closed_loop`.
+
+    Returns
+    -------
+    np.ndarray
+    """
     cl = closed_loop(d, **kw)
     return np.abs(freqresp(cl[0, 0], f_Hz))
 
 
 def freqresp(sys, f_Hz) -> np.ndarray:
-    """Complex frequency response of a SISO system at ``f_Hz`` (by a linear solve)."""
+    """Complex frequency response of a SISO system at ``f_Hz`` (by a linear solve).
+
+    Parameters
+    ----------
+    sys : LTI
+        A SISO python-control system.
+    f_Hz : array_like
+        Frequencies [Hz].
+
+    Returns
+    -------
+    np.ndarray
+    """
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     I = np.eye(A.shape[0])
     return np.array([(C @ np.linalg.solve(1j * TAU * f * I - A, B) + D)[0, 0] for f in np.atleast_1d(f_Hz)])
 
 
 def loop_gain(d: VibrationDesign, with_conditioning: bool = True, rigid: bool = False) -> ct.TransferFunction:
-    """L(s) = C_a P_a, P_a the torque-to-acceleration transfer with the position loop closed."""
+    """L(s) = C_a P_a, P_a the torque-to-acceleration transfer with the position loop closed.
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    with_conditioning : bool
+        Include the accelerometer's conditioning H_c.
+    rigid : bool
+        Take the belt as rigid.
+
+    Returns
+    -------
+    ct.TransferFunction
+    """
     cl = closed_loop(d, rigid=rigid, acceleration_loop=False)
     Pa = cl[0, 2]                    # T_ext -> a_top, position loop closed
     return ct.series(Pa, acceleration_controller(d, with_conditioning))
 
 
 def sensitivity(d: VibrationDesign, f_Hz, with_conditioning: bool = True, rigid: bool = False) -> np.ndarray:
-    """|S(j w)| = |1/(1 + L)| of the acceleration loop (paper Fig. 11)."""
+    """|S(j w)| = |1/(1 + L)| of the acceleration loop (paper Fig. 11).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    f_Hz : array_like
+        Frequencies [Hz].
+    with_conditioning : bool
+        Include the accelerometer's conditioning H_c.
+    rigid : bool
+        Take the belt as rigid.
+
+    Returns
+    -------
+    np.ndarray
+    """
     L = loop_gain(d, with_conditioning, rigid)
     return np.abs(1.0 / (1.0 + freqresp(L, f_Hz)))
 
 
 def isolation_ratio(d: VibrationDesign, f_Hz, **kw) -> np.ndarray:
-    """Base over top acceleration amplitude, the figure of merit of the paper's tests."""
+    """Base over top acceleration amplitude, the figure of merit of the paper's tests.
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    f_Hz : array_like
+        Frequencies [Hz].
+    **kw : keyword arguments
+        Passed to :func:`closed_loop`.
+
+    Returns
+    -------
+    np.ndarray
+    """
     return 1.0 / transmissibility(d, f_Hz, **kw)
 
 
 def stability_margins(d: VibrationDesign, delay_s: float = 0.0) -> dict[str, float]:
     """Closed-loop stability, the gain margin of the acceleration loop and the peak of |S|
-    (its inverse is the smallest distance of L to -1, the modulus margin)."""
+    (its inverse is the smallest distance of L to -1, the modulus margin).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    delay_s : float
+        A latency added as a Pade(3) delay [s].
+
+    Returns
+    -------
+    dict[str, float]
+    """
     L = loop_gain(d)
     if delay_s:
         num, den = ct.pade(delay_s, 3)
@@ -248,7 +446,21 @@ PAPER_MU = 0.28
 
 def mu_for_isolation(name: str = "x", isolation: float = 4.0, f_Hz: float = 5.0) -> float:
     """The regulator gain at which the *linear design model* of axis ``name`` isolates by
-    ``isolation`` at ``f_Hz`` (pole 2 Hz, zero 20 Hz, notch, position loop as the paper's)."""
+    ``isolation`` at ``f_Hz`` (pole 2 Hz, zero 20 Hz, notch, position loop as the paper's).
+
+    Parameters
+    ----------
+    name : str
+        The axis ('x', 'y' or 'z').
+    isolation : float
+        The isolation ratio asked for.
+    f_Hz : array_like
+        Frequencies [Hz].
+
+    Returns
+    -------
+    float
+    """
     d0 = paper_design(name)
     return float(brentq(lambda m: isolation_ratio(d0.with_(mu_Nm_per_m_s2=m), f_Hz)[0] - isolation,
                         1e-3, 5.0, xtol=1e-6))
@@ -257,7 +469,21 @@ def mu_for_isolation(name: str = "x", isolation: float = 4.0, f_Hz: float = 5.0)
 def paper_design(name: str = "y", notch_on: bool = True, mu: float = PAPER_MU) -> VibrationDesign:
     """The paper's design for axis ``name``: pole 2 Hz, zero 20 Hz (Sec. V.A), notch at the belt
     frequency, position loop by pole placement at 2 Hz with damping 1.1 (1 Hz for z, Sec. V.C),
-    friction compensation on the encoder speed filtered at 10 Hz, the gain ``mu``."""
+    friction compensation on the encoder speed filtered at 10 Hz, the gain ``mu``.
+
+    Parameters
+    ----------
+    name : str
+        The axis ('x', 'y' or 'z').
+    notch_on : bool
+        With the notch at the belt frequency.
+    mu : float
+        The regulator gain [N m per m/s^2].
+
+    Returns
+    -------
+    VibrationDesign
+    """
     p = axis(name)
     pos = 1.0 if name == "z" else 2.0
     return VibrationDesign(p, mu, notch_Hz=p.belt_frequency_Hz if notch_on else None, position_Hz=pos,
@@ -278,7 +504,17 @@ def improved_design(name: str = "y") -> VibrationDesign:
       notch (width 1.0) and a wider conditioning band (0.05-120 Hz).
 
     Found by a search that kept the loop stable with 1.5 ms of latency, a gain margin
-    of at least 6 dB and the peak of the sensitivity near 12 dB."""
+    of at least 6 dB and the peak of the sensitivity near 12 dB.
+
+    Parameters
+    ----------
+    name : str
+        The axis ('x', 'y' or 'z').
+
+    Returns
+    -------
+    VibrationDesign
+    """
     p = axis(name)
     return VibrationDesign(p, 0.5, pole_Hz=1.7, zero_Hz=27.0, notch_Hz=p.belt_frequency_Hz, notch_width=1.0,
                            position_Hz=0.5, position_damping=1.0, feedforward=1.0, predicted_speed=True,
@@ -288,7 +524,17 @@ def improved_design(name: str = "y") -> VibrationDesign:
 
 def discrete_controller(d: VibrationDesign) -> ct.StateSpace:
     """C_a without the conditioning (that is analogue, before the converter), by Tustin at
-    the sample rate with the notch pre-warped: the filter the controller runs."""
+    the sample rate with the notch pre-warped: the filter the controller runs.
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+
+    Returns
+    -------
+    ct.StateSpace
+    """
     dt = 1.0 / d.sample_rate_Hz
     C = acceleration_controller(d, with_conditioning=False)
     if d.notch_Hz:
@@ -414,7 +660,17 @@ def _frequencies(f_Hz, caller: str) -> np.ndarray:
 
 def placed_poles(d: VibrationDesign) -> np.ndarray:
     """The poles pole placement asks for: the roots of s^2 + 2 zeta w_n s + w_n^2,
-    -w_n (zeta -+ sqrt(zeta^2 - 1)) [rad/s], sorted by magnitude (paper Sec. V.C)."""
+    -w_n (zeta -+ sqrt(zeta^2 - 1)) [rad/s], sorted by magnitude (paper Sec. V.C).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+
+    Returns
+    -------
+    np.ndarray
+    """
     d = _check_design(d, "placed_poles")
     w, z = TAU * d.position_Hz, d.position_damping
     return np.sort_complex(np.roots([1.0, 2 * z * w, w * w]).astype(complex))
@@ -437,6 +693,15 @@ def rigid_loop_polynomial(d: VibrationDesign) -> np.ndarray:
     With kappa = 1 the viscous term is c s^2 (s + w_f): a residual that acts as an extra
     inertia c / w_v below w_v.  Without the compensation (``viscous_compensation = 0``) the
     design has no w_v and the polynomial is cubic.
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+
+    Returns
+    -------
+    np.ndarray
     """
     d = _check_design(d, "rigid_loop_polynomial")
     p = d.axis
@@ -473,7 +738,23 @@ def position_loop_transmissibility(p: AxisParameters, f_Hz, position_Hz: float =
         rho = J_rot / J_tot = (J_screw + J_motor) / J_tot,
 
     from J_tot s^2 Theta = -(K_d s + K_p) r Theta - M r A_b and a_top = a_b + r s^2 Theta.
-    ``position_Hz = 0`` gives the drive-off plateau rho."""
+    ``position_Hz = 0`` gives the drive-off plateau rho.
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+    f_Hz : array_like
+        Frequencies [Hz].
+    position_Hz : float
+        The position loop's natural frequency [Hz].
+    damping : float
+        Its damping ratio.
+
+    Returns
+    -------
+    np.ndarray
+    """
     f = _frequencies(f_Hz, "position_loop_transmissibility")
     if not (position_Hz >= 0 and damping >= 0):
         raise ValueError("position_loop_transmissibility: position_Hz and damping must be non-negative")
@@ -488,7 +769,17 @@ def virtual_mass_poles(d: VibrationDesign) -> np.ndarray:
     R(s) ~ mu: the torque per travel acceleration grows from m = J_tot/r to m + mu, so
 
         (m + mu) s^2 + K_d s + K_p (+ k_pn r) = 0,
-        w' = w_n sqrt(m / (m + mu)),  zeta' = zeta sqrt(m / (m + mu))."""
+        w' = w_n sqrt(m / (m + mu)),  zeta' = zeta sqrt(m / (m + mu)).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+
+    Returns
+    -------
+    np.ndarray
+    """
     d = _check_design(d, "virtual_mass_poles")
     p = d.axis
     m = p.J_total_kgm2 / p.r_m_per_rad
@@ -498,7 +789,19 @@ def virtual_mass_poles(d: VibrationDesign) -> np.ndarray:
 
 
 def belt_mode(system: ct.StateSpace, p: AxisParameters) -> complex:
-    """The closed-loop pole of ``system`` nearest the axis's belt mode (upper half plane)."""
+    """The closed-loop pole of ``system`` nearest the axis's belt mode (upper half plane).
+
+    Parameters
+    ----------
+    system : StateSpace
+        A closed loop.
+    p : AxisParameters
+        The axis.
+
+    Returns
+    -------
+    complex
+    """
     poles = np.asarray(system.poles(), dtype=complex)
     upper = poles[poles.imag > 0]
     if upper.size == 0:
@@ -519,7 +822,19 @@ def belt_mode_damping(d: VibrationDesign, f_v_Hz=None) -> dict[str, float]:
     Re H(j w_b) = 1/(1 + (w_b/w)^2).  The damping ratio is the sum over 2 w_b m_b.
 
     Returns the terms [N m s/rad] and ``zeta``; ``f_v_Hz`` overrides the design's
-    compensation filter (``math.inf``: the unfiltered speed)."""
+    compensation filter (``math.inf``: the unfiltered speed).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    f_v_Hz : float, optional
+        The compensation filter's corner [Hz] (default the design's).
+
+    Returns
+    -------
+    dict[str, float]
+    """
     d = _check_design(d, "belt_mode_damping")
     p = d.axis
     fv = d.compensation_filter_Hz if f_v_Hz is None else float(f_v_Hz)
@@ -543,7 +858,19 @@ def belt_mode_damping(d: VibrationDesign, f_v_Hz=None) -> dict[str, float]:
 
 
 def speed_filter(f_Hz, f_v_Hz: float = 10.0) -> np.ndarray:
-    """H_v(j w) = w_v / (j w + w_v): the first-order low-pass on the encoder speed."""
+    """H_v(j w) = w_v / (j w + w_v): the first-order low-pass on the encoder speed.
+
+    Parameters
+    ----------
+    f_Hz : array_like
+        Frequencies [Hz].
+    f_v_Hz : float, optional
+        The compensation filter's corner [Hz] (default the design's).
+
+    Returns
+    -------
+    np.ndarray
+    """
     f = _frequencies(f_Hz, "speed_filter")
     if not f_v_Hz > 0:
         raise ValueError("speed_filter: f_v_Hz must be positive")
@@ -562,7 +889,23 @@ def setpoint_response(d: VibrationDesign, f_Hz, feedforward: str = "full", rigid
       acceleration loop's input as the accelerometer would see it, which adds C_a(s) s^2 X_ref
       to the torque: G_xr + G_xT ((m + C_a) s^2 + k_pn r).
 
-    G are the closed loop's responses (:func:`rigtools.design.vibration.closed_loop`)."""
+    G are the closed loop's responses (:func:`rigtools.design.vibration.closed_loop`).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    f_Hz : array_like
+        Frequencies [Hz].
+    feedforward : str
+        ``'none'``, ``'inertia'`` or ``'full'``.
+    rigid : bool
+        Take the belt as rigid.
+
+    Returns
+    -------
+    np.ndarray
+    """
     d = _check_design(d, "setpoint_response")
     f = _frequencies(f_Hz, "setpoint_response")
     if feedforward not in ("none", "inertia", "full"):
@@ -583,7 +926,25 @@ def quasi_static_error(d: VibrationDesign, x_ref: Callable, t, share: float = 0.
                        friction: Friction | None = None) -> np.ndarray:
     """The tracking error [m] of a slow move in sliding, where the position loop's stiffness alone
     holds the uncompensated friction: e = x - x_ref = -(1 - share) T_f(omega_ref) / (K_p + k_pn r),
-    omega_ref = x_ref' / r the set-point's screw speed."""
+    omega_ref = x_ref' / r the set-point's screw speed.
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    x_ref : callable
+        The set-point x_ref(t) [m].
+    t : array_like
+        Times [s].
+    share : float
+        The compensation's share of the friction law.
+    friction : Friction
+        The friction law (default the axis's).
+
+    Returns
+    -------
+    np.ndarray
+    """
     d = _check_design(d, "quasi_static_error")
     p = d.axis
     tt = np.asarray(t, dtype=float)
@@ -602,7 +963,25 @@ def friction_disturbance_error(d: VibrationDesign, x_ref: Callable, t, share: fl
     the response of ``closed_loop(d)`` from T_ext to x_m to -(1 - share) T_f(x_ref'/r),
     simulated by python-control on the grid ``t`` (uniform, starting at rest).  With the
     set-point fed forward exactly, that is the whole error of a linear axis; what it misses is
-    the friction at the axis's own speed -- sticking at the reversals."""
+    the friction at the axis's own speed -- sticking at the reversals.
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    x_ref : callable
+        The set-point x_ref(t) [m].
+    t : array_like
+        Times [s].
+    share : float
+        The compensation's share of the friction law.
+    friction : Friction
+        The friction law (default the axis's).
+
+    Returns
+    -------
+    np.ndarray
+    """
     d = _check_design(d, "friction_disturbance_error")
     tt = np.asarray(t, dtype=float)
     if tt.ndim != 1 or tt.size < 3 or not np.all(np.diff(tt) > 0):
@@ -621,7 +1000,21 @@ def describing_gain(friction: Friction, V_rad_per_s, n: int = 2048) -> np.ndarra
     """Describing function N(V) [N m s/rad] of the friction law at a sinusoidal screw speed of
     amplitude V: the first Fourier coefficient of T_f(V sin phi) over V,
     N(V) = (1/(pi V)) int_0^{2 pi} T_f(V sin phi) sin phi dphi.  For Coulomb + viscous,
-    4 T_c/(pi V) + c (the mean of the directions' levels)."""
+    4 T_c/(pi V) + c (the mean of the directions' levels).
+
+    Parameters
+    ----------
+    friction : Friction
+        The friction law (default the axis's).
+    V_rad_per_s : array_like
+        Speed amplitudes [rad/s].
+    n : int
+        Points over a period.
+
+    Returns
+    -------
+    np.ndarray
+    """
     V = np.atleast_1d(np.asarray(V_rad_per_s, dtype=float))
     if not (np.all(np.isfinite(V)) and np.all(V > 0)):
         raise ValueError("describing_gain: the speed amplitudes must be positive")
@@ -633,7 +1026,19 @@ def describing_gain(friction: Friction, V_rad_per_s, n: int = 2048) -> np.ndarra
 
 @dataclass(frozen=True)
 class LimitCycle:
-    """The describing-function prediction of an over-compensated axis's limit cycle."""
+    """The describing-function prediction of an over-compensated axis's limit cycle.
+
+    Attributes
+    ----------
+    share : float
+        See the summary above.
+    f_Hz : float
+        See the summary above.
+    speed_rad_per_s : float
+        See the summary above.
+    amplitude_m : float
+        See the summary above.
+    """
 
     share: float
     f_Hz: float
@@ -652,7 +1057,21 @@ def limit_cycle_prediction(d: VibrationDesign, share: float, friction: Friction 
         w^2 = K_p / (m + mu),     K_d r = (share - 1) N(V),
 
     N the describing function of T_f.  Returns frequency, speed amplitude and travel
-    amplitude of the one stable solution (the larger V: there N falls with V)."""
+    amplitude of the one stable solution (the larger V: there N falls with V).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    share : float
+        The compensation's share of the friction law.
+    friction : Friction
+        The friction law (default the axis's).
+
+    Returns
+    -------
+    LimitCycle
+    """
     d = _check_design(d, "limit_cycle_prediction")
     if not share > 1:
         raise ValueError(f"limit_cycle_prediction: a limit cycle needs share > 1, got {share!r}")

@@ -84,7 +84,21 @@ def plot_speed_filter(f_v_Hz=(5.0, 10.0, 20.0), axes=None, f_range=(0.3, 100.0))
     viscous torque the compensation leaves uncompensated, |1 - H_v| = |s/(s + w_v)| (right),
     for each corner in ``f_v_Hz``; the vibration band 3-10 Hz shaded.
 
-    Returns a PlotHandle with ``lines`` = the lag lines, then the residual lines."""
+    Returns a PlotHandle with ``lines`` = the lag lines, then the residual lines.
+
+    Parameters
+    ----------
+    f_v_Hz : float, optional
+        The compensation filter's corner [Hz] (default the design's).
+    axes : sequence of matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    f_range : (float, float)
+        The frequency axis's range [Hz].
+
+    Returns
+    -------
+    PlotHandle
+    """
     fv = np.atleast_1d(np.asarray(f_v_Hz, dtype=float))
     if fv.size == 0 or np.any(~np.isfinite(fv)) or np.any(fv <= 0):
         raise ValueError("plot_speed_filter: the corners must be positive")
@@ -120,7 +134,25 @@ def plot_compensation_near_zero(friction: Friction, v_band_rad_per_s: float = 0.
     of :func:`rigtools.virtual_rig.campaign.compensation_for` (zero below ``dead_band``, full from
     twice it).
 
-    Returns a PlotHandle with ``lines`` = (law positive, law negative, ramp, dead band)."""
+    Returns a PlotHandle with ``lines`` = (law positive, law negative, ramp, dead band).
+
+    Parameters
+    ----------
+    friction : Friction
+        The friction law (default the axis's).
+    v_band_rad_per_s : float
+        The ramp's band [rad/s].
+    dead_band_rad_per_s : float
+        The dead band [rad/s].
+    v_max : float
+        The speed axis's extent [rad/s].
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    PlotHandle
+    """
     if not (v_band_rad_per_s > 0 and dead_band_rad_per_s > 0 and v_max > 2 * dead_band_rad_per_s):
         raise ValueError("plot_compensation_near_zero: the bands must be positive and below v_max / 2")
     fig, ax = _new(ax)
@@ -160,7 +192,21 @@ def plot_belt_damping(designs: Mapping[str, VibrationDesign], f_v_Hz=None, ax=No
     (solid) and the modal estimate :func:`belt_mode_damping` (dashed). Below zero the belt mode
     is unstable.
 
-    Returns a PlotHandle with ``lines`` = (pole line, estimate line) per design."""
+    Returns a PlotHandle with ``lines`` = (pole line, estimate line) per design.
+
+    Parameters
+    ----------
+    designs : mapping of str to VibrationDesign
+        The designs by label.
+    f_v_Hz : float, optional
+        The compensation filter's corner [Hz] (default the design's).
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    PlotHandle
+    """
     fv = np.geomspace(2.0, 2000.0, 40) if f_v_Hz is None else _frequencies(f_v_Hz, "plot_belt_damping")
     fig, ax = _new(ax)
     lines = []
@@ -196,7 +242,23 @@ def plot_position_transmissibility(p: AxisParameters, designs: Mapping[str, Vibr
     :func:`position_loop_transmissibility` of the rigid axis (dashed) and the design model with
     the belt and the filters (solid) for each design, with the drive-off plateau J_rot/J_tot.
 
-    Returns a PlotHandle with ``lines`` = (closed form, design model) per design, then the plateau."""
+    Returns a PlotHandle with ``lines`` = (closed form, design model) per design, then the plateau.
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+    designs : mapping of str to VibrationDesign
+        The designs by label.
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    f_range : (float, float)
+        The frequency axis's range [Hz].
+
+    Returns
+    -------
+    PlotHandle
+    """
     if designs is None:
         base = paper_design(p.name)
         designs = {"2 Hz, damping 1.1 (paper)": base,
@@ -228,7 +290,21 @@ def plot_position_poles(d: VibrationDesign, ax=None, f_max_Hz: float = 5.0) -> P
     the design's filters, the virtual-mass estimate and the full design model's poles (both
     loops, belt and conditioning), all in Hz (s / 2 pi).
 
-    Returns a PlotHandle with ``lines`` = (placed, rigid with filters, virtual mass, full model)."""
+    Returns a PlotHandle with ``lines`` = (placed, rigid with filters, virtual mass, full model).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    f_max_Hz : float
+        The largest frequency drawn [Hz].
+
+    Returns
+    -------
+    PlotHandle
+    """
     d = _check_design(d, "plot_position_poles")
     fig, ax = _new(ax, figsize=(7.0, 4.2))
     sets = [
@@ -261,7 +337,21 @@ def plot_setpoint_response(d: VibrationDesign, ax=None, f_range=(0.05, 20.0)) ->
     set-point through the position loop only, with its acceleration fed forward through the
     inertia, and also taken out of the acceleration loop (as the virtual platform does).
 
-    Returns a PlotHandle with ``lines`` = (none, inertia, full)."""
+    Returns a PlotHandle with ``lines`` = (none, inertia, full).
+
+    Parameters
+    ----------
+    d : VibrationDesign
+        The design.
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    f_range : (float, float)
+        The frequency axis's range [Hz].
+
+    Returns
+    -------
+    PlotHandle
+    """
     d = _check_design(d, "plot_setpoint_response")
     fig, ax = _new(ax)
     f = np.geomspace(*f_range, 500)
@@ -287,7 +377,23 @@ def plot_slow_move(runs: Mapping[str, object], axes=None, t_range=None,
     :func:`friction_disturbance_error`), drawn dashed in the run's colour.
 
     Returns a PlotHandle with ``axes`` = (error, friction) and ``lines`` = the error lines,
-    the friction lines, then the predicted lines."""
+    the friction lines, then the predicted lines.
+
+    Parameters
+    ----------
+    runs : mapping
+        Runs by label.
+    axes : sequence of matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    t_range : (float, float), optional
+        The time axis's range [s].
+    predicted : mapping, optional
+        Predicted errors [m] by label.
+
+    Returns
+    -------
+    PlotHandle
+    """
     if not runs:
         raise ValueError("plot_slow_move: no runs to draw")
     if axes is None:
@@ -320,7 +426,21 @@ def plot_limit_cycle(runs: Mapping[str, object], predictions: Mapping[str, Limit
     """Travel error against time for a move and hold, one run per label, with the describing-
     function amplitude of each predicted limit cycle as a dotted band +-X.
 
-    Returns a PlotHandle with ``lines`` = the runs' lines, then the predicted bounds."""
+    Returns a PlotHandle with ``lines`` = the runs' lines, then the predicted bounds.
+
+    Parameters
+    ----------
+    runs : mapping
+        Runs by label.
+    predictions : mapping, optional
+        Describing-function predictions by label.
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    PlotHandle
+    """
     fig, ax = _new(ax, figsize=(9.0, 3.8))
     lines = []
     for i, (label, run) in enumerate(runs.items()):
@@ -374,7 +494,17 @@ def plot_block_diagram(ax=None) -> PlotHandle:
     see it), the set-point's feedforward m s^2 x_ref, the position PD on the motor encoder, and
     the friction compensation on the filtered encoder speed, summed into the motor torque.
 
-    Returns a PlotHandle with ``texts`` = the block and signal labels."""
+    Returns a PlotHandle with ``texts`` = the block and signal labels.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    PlotHandle
+    """
     if ax is None:
         fig, ax = plt.subplots(figsize=(11.0, 5.9))
     fig = ax.figure
@@ -447,7 +577,21 @@ def plot_circle(runs: Mapping[str, tuple], axes=None, t0: float = 3.0) -> PlotHa
     ``t0`` with the set-point (left) and the radial error below 2 Hz against time (right).
 
     Returns a PlotHandle with ``axes`` = (path, error) and ``lines`` = (set-point, then each
-    case's path), then each case's error line."""
+    case's path), then each case's error line.
+
+    Parameters
+    ----------
+    runs : mapping
+        Runs by label.
+    axes : sequence of matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    t0 : float
+        Start of the settled part [s].
+
+    Returns
+    -------
+    PlotHandle
+    """
     if not runs:
         raise ValueError("plot_circle: no runs to draw")
     if axes is None:
@@ -481,7 +625,23 @@ def plot_position_loop(position_Hz: float = 2.0, damping: float = 1.1, mu_Nm_per
                        name: str = "x") -> PlotHandle:
     """The figure of the chapter's widget: for a position loop at ``position_Hz`` with
     ``damping`` and the regulator gain ``mu``, the transmissibility of the design model with
-    the position loop alone and with both loops (left), and the poles near the origin (right)."""
+    the position loop alone and with both loops (left), and the poles near the origin (right).
+
+    Parameters
+    ----------
+    position_Hz : float
+        The position loop's natural frequency [Hz].
+    damping : float
+        Its damping ratio.
+    mu_Nm_per_m_s2 : float
+        The regulator gain [N m per m/s^2].
+    name : str
+        The axis ('x', 'y' or 'z').
+
+    Returns
+    -------
+    PlotHandle
+    """
     base = paper_design(name)
     d = base.with_(position_Hz=max(float(position_Hz), 0.05), position_damping=max(float(damping), 0.05),
                    mu_Nm_per_m_s2=max(float(mu_Nm_per_m_s2), 0.0))

@@ -42,7 +42,19 @@ def _band(ax, lo=1.0, hi=10.0):
 
 
 def plot_regulator(design: VibrationDesign | None = None, ax=None) -> PlotHandle:
-    """Bode magnitude and phase of R(s) (12), with its pole and zero marked."""
+    """Bode magnitude and phase of R(s) (12), with its pole and zero marked.
+
+    Parameters
+    ----------
+    design : VibrationDesign
+        The design.
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    PlotHandle
+    """
     d = design or paper_design("y")
     if ax is None:
         fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7.0, 4.6))
@@ -68,7 +80,23 @@ def plot_regulator(design: VibrationDesign | None = None, ax=None) -> PlotHandle
 def plot_sensitivity(design: VibrationDesign | None = None, ax=None, *, compare_conditioning: bool = True,
                      f_Hz=F) -> PlotHandle:
     """|S| = |1/(1 + L)| of the acceleration loop, with and without the signal
-    conditioning (paper Fig. 11), and the vibration band shaded."""
+    conditioning (paper Fig. 11), and the vibration band shaded.
+
+    Parameters
+    ----------
+    design : VibrationDesign
+        The design.
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    compare_conditioning : bool
+        Also draw |S| without the conditioning.
+    f_Hz : array_like
+        Frequencies [Hz].
+
+    Returns
+    -------
+    PlotHandle
+    """
     d = design or paper_design("y")
     fig, ax = (plt.subplots() if ax is None else (ax.figure, ax))
     _band(ax)
@@ -88,7 +116,25 @@ def plot_sensitivity(design: VibrationDesign | None = None, ax=None, *, compare_
 
 def plot_transmissibility(designs: dict[str, VibrationDesign] | None = None, ax=None, *,
                           open_loop: bool = True, f_Hz=F, delay_s: float = 1.5e-3) -> PlotHandle:
-    """Closed-loop |a_top / a_b| of each design (paper Fig. 12), the drive-off axis dashed."""
+    """Closed-loop |a_top / a_b| of each design (paper Fig. 12), the drive-off axis dashed.
+
+    Parameters
+    ----------
+    designs : mapping of str to VibrationDesign
+        The designs by label.
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    open_loop : bool
+        Also draw the drive-off axis.
+    f_Hz : array_like
+        Frequencies [Hz].
+    delay_s : float
+        A latency added as a Pade(3) delay [s].
+
+    Returns
+    -------
+    PlotHandle
+    """
     designs = designs or {"paper design": paper_design("y")}
     fig, ax = (plt.subplots() if ax is None else (ax.figure, ax))
     _band(ax)
@@ -113,7 +159,23 @@ def plot_transmissibility(designs: dict[str, VibrationDesign] | None = None, ax=
 
 def sensitivity_explorer(pole_Hz: float = 2.0, zero_Hz: float = 20.0, mu_Nm_per_m_s2: float = 0.28,
                          axis_name: str = "y") -> PlotHandle:
-    """The widget's function: regulator pole, zero and gain -> sensitivity and transmissibility."""
+    """The widget's function: regulator pole, zero and gain -> sensitivity and transmissibility.
+
+    Parameters
+    ----------
+    pole_Hz : float
+        The regulator's pole [Hz].
+    zero_Hz : float
+        The regulator's zero [Hz].
+    mu_Nm_per_m_s2 : float
+        The regulator gain [N m per m/s^2].
+    axis_name : str
+        The axis ('x', 'y' or 'z').
+
+    Returns
+    -------
+    PlotHandle
+    """
     d = paper_design(axis_name).with_(pole_Hz=pole_Hz, zero_Hz=zero_Hz, mu_Nm_per_m_s2=mu_Nm_per_m_s2)
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.8))
     plot_sensitivity(d, ax=axes[0])
@@ -127,7 +189,23 @@ def sensitivity_explorer(pole_Hz: float = 2.0, zero_Hz: float = 20.0, mu_Nm_per_
 
 def notch_explorer(notch_Hz: float = 45.0, depth: float = 0.05, width: float = 0.5,
                    axis_name: str = "y") -> PlotHandle:
-    """The widget's function: the notch's frequency, depth and width -> transmissibility."""
+    """The widget's function: the notch's frequency, depth and width -> transmissibility.
+
+    Parameters
+    ----------
+    notch_Hz : float
+        The notch's frequency [Hz].
+    depth : float
+        Damping ratio of the notch's zeros.
+    width : float
+        Damping ratio of the notch's poles.
+    axis_name : str
+        The axis ('x', 'y' or 'z').
+
+    Returns
+    -------
+    PlotHandle
+    """
     d = paper_design(axis_name)
     dn = d.with_(notch_Hz=notch_Hz, notch_depth=depth, notch_width=width)
     fig, ax = plt.subplots()
@@ -147,7 +225,23 @@ def notch_explorer(notch_Hz: float = 45.0, depth: float = 0.05, width: float = 0
 
 
 def plot_run(run, ax=None, *, t0: float = 3.0, t1: float = 4.0) -> PlotHandle:
-    """Lower- and upper-base acceleration (measured) over a window of a run."""
+    """Lower- and upper-base acceleration (measured) over a window of a run.
+
+    Parameters
+    ----------
+    run : PlatformRun
+        A virtual-platform run.
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    t0 : float
+        Start of the settled part [s].
+    t1 : float
+        End of the window [s].
+
+    Returns
+    -------
+    PlotHandle
+    """
     fig, ax = (plt.subplots(figsize=(7.0, 3.2)) if ax is None else (ax.figure, ax))
     m = (run.time >= t0) & (run.time <= t1)
     l1, = ax.plot(run.time[m], run.base[m], color="#808080", lw=1.2, label="lower base")
@@ -160,7 +254,19 @@ def plot_run(run, ax=None, *, t0: float = 3.0, t1: float = 4.0) -> PlotHandle:
 
 def plot_position_tracking(result: TestResult, ax=None) -> PlotHandle:
     """Actual (encoder) and set-point position of the excited axis (paper Figs. 13, 15, 17);
-    for the circle, the xz path."""
+    for the circle, the xz path.
+
+    Parameters
+    ----------
+    result : TestResult
+        A test of the campaign.
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    PlotHandle
+    """
     r = result
     if r.spec.circle:
         fig, axes = plt.subplots(1, 2, figsize=(9.0, 4.0)) if ax is None else (ax[0].figure, ax)
@@ -193,7 +299,21 @@ def plot_position_tracking(result: TestResult, ax=None) -> PlotHandle:
 
 def plot_acceleration_spectra(result: TestResult, ax=None, *, f_max: float = 30.0) -> PlotHandle:
     """Amplitude spectra of the lower- and upper-base acceleration over the settled part
-    (paper Figs. 14, 16, 18, 19)."""
+    (paper Figs. 14, 16, 18, 19).
+
+    Parameters
+    ----------
+    result : TestResult
+        A test of the campaign.
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    f_max : float
+        The largest frequency drawn [Hz].
+
+    Returns
+    -------
+    PlotHandle
+    """
     r = result
     run = r.run
     fig, ax = (plt.subplots(figsize=(7.0, 3.4)) if ax is None else (ax.figure, ax))
@@ -216,7 +336,21 @@ def plot_acceleration_spectra(result: TestResult, ax=None, *, f_max: float = 30.
 
 def plot_dwell_isolation(results: dict[str, tuple], ax=None, *, paper: bool = True) -> PlotHandle:
     """Isolation ratio against frequency for each design, ``{label: (f, ratio)}``, with the
-    paper's two numbers and the 10x goal."""
+    paper's two numbers and the 10x goal.
+
+    Parameters
+    ----------
+    results : mapping
+        (f, ratio) by label.
+    ax : matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    paper : bool
+        Mark the paper's two numbers.
+
+    Returns
+    -------
+    PlotHandle
+    """
     fig, ax = (plt.subplots() if ax is None else (ax.figure, ax))
     colors = [COLORS["nominal"], COLORS["extended"], COLORS["exact"]]
     lines = []

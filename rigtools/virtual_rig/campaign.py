@@ -56,6 +56,28 @@ PAPER_RESULTS = {"test3_x_5Hz": 4.0, "test4_at_10Hz": 3.0}
 
 @dataclass(frozen=True)
 class TestSpec:
+    """One of the paper's tests (Section VI).
+
+    Attributes
+    ----------
+    number : int
+        1-4.
+    axis : str
+        The shaken axis.
+    kind : str
+        ``"sine"`` or ``"sweep"``.
+    f_Hz, amplitude_m_per_s2 : float
+        The base's frequency (a sweep's start) and acceleration amplitude.
+    f1_Hz : float
+        A sweep's end frequency.
+    circle : bool
+        The upper base follows the circle in xz meanwhile.
+    duration_s : float
+        The run's length.
+    title : str
+        As the book prints it.
+    """
+
     number: int
     axis: str
     kind: str                 # "sine" or "sweep"
@@ -85,6 +107,19 @@ def compensation_for(name: str, share: float = 1.0, dead_band_rad_per_s: float =
     coefficient); fed by a noisy encoder speed it drives the belt mode into a limit cycle at
     rest (about 68 Hz, 0.4 m/s^2 rms on the upper base in the virtual platform).  Below the
     dead band the axis may stick -- at a speed of 0.25 rad/s, 0.8 mm/s.
+
+    Parameters
+    ----------
+    name : str
+        The axis ('x', 'y' or 'z').
+    share : float
+        The compensation's share of the friction law.
+    dead_band_rad_per_s : float
+        The dead band [rad/s].
+
+    Returns
+    -------
+    Callable
     """
     fr = axis(name).friction
     v0 = float(dead_band_rad_per_s)
@@ -94,14 +129,40 @@ def compensation_for(name: str, share: float = 1.0, dead_band_rad_per_s: float =
 
 
 def tone_amplitude(t, y, f_Hz: float) -> float:
-    """Amplitude of the sinusoid at ``f_Hz`` in ``y`` (least squares with an offset)."""
+    """Amplitude of the sinusoid at ``f_Hz`` in ``y`` (least squares with an offset).
+
+    Parameters
+    ----------
+    t : array_like
+        Times [s].
+    y : array_like
+        The signal.
+    f_Hz : array_like
+        Frequencies [Hz].
+
+    Returns
+    -------
+    float
+    """
     X = np.column_stack([np.sin(2 * np.pi * f_Hz * t), np.cos(2 * np.pi * f_Hz * t), np.ones_like(t)])
     c = np.linalg.lstsq(X, y, rcond=None)[0]
     return float(math.hypot(c[0], c[1]))
 
 
 def sweep_isolation(run: PlatformRun, f0: float, f1: float, segment_s: float = 1.0):
-    """(f, base/top isolation ratio) from the H1 estimate over the sweep, f0 <= f <= f1."""
+    """(f, base/top isolation ratio) from the H1 estimate over the sweep, f0 <= f <= f1.
+
+    Parameters
+    ----------
+    run : PlatformRun
+        A virtual-platform run.
+    f0 : float
+        Start frequency [Hz].
+    f1 : float
+        End frequency [Hz].
+    segment_s : float
+        Welch segment length [s].
+    """
     fs = 1.0 / (run.time[1] - run.time[0])
     m = run.time >= 1.0
     nper = int(segment_s * fs)
@@ -113,6 +174,30 @@ def sweep_isolation(run: PlatformRun, f0: float, f1: float, segment_s: float = 1
 
 @dataclass
 class TestResult:
+    """A test run on the virtual platform.
+
+    Attributes
+    ----------
+    spec : TestSpec
+        The test.
+    design : str
+        The design's name.
+    runs : dict
+        Axis name -> PlatformRun.
+    isolation : float
+        Base over top at the excitation (the smallest over the band for the sweep).
+    position_error_mm_rms : float
+        Of the excited axis, encoder against set-point, below 2 Hz.
+    circle_error_mm_rms : float or None
+        The circle's radial error (test 3).
+    sweep : tuple or None
+        (f, ratio) of test 4.
+    isolation_true : float
+        From the true accelerations (no sensor).
+    isolation_rms : float
+        rms base over rms top over the settled part (harmonics included).
+    """
+
     spec: TestSpec
     design: str
     runs: dict                       # axis name -> PlatformRun
@@ -133,7 +218,19 @@ def _settled(run):
 
 
 def tracking_error_m(run: PlatformRun, fc_Hz: float = 2.0) -> np.ndarray:
-    """Encoder travel less set-point, zero-phase low-passed at ``fc_Hz`` [m]."""
+    """Encoder travel less set-point, zero-phase low-passed at ``fc_Hz`` [m].
+
+    Parameters
+    ----------
+    run : PlatformRun
+        A virtual-platform run.
+    fc_Hz : float
+        The low-pass corner [Hz].
+
+    Returns
+    -------
+    np.ndarray
+    """
     fs = 1.0 / (run.time[1] - run.time[0])
     sos = signal.butter(2, fc_Hz, fs=fs, output="sos")
     return signal.sosfiltfilt(sos, run.x_encoder - run.x_ref)
@@ -141,7 +238,25 @@ def tracking_error_m(run: PlatformRun, fc_Hz: float = 2.0) -> np.ndarray:
 
 def run_test(number: int, design: Callable[[str], VibrationDesign] = paper_design, seed: int = 0,
              hardware: Callable[[str], PlatformHardware] | None = None, compensation: bool = True) -> TestResult:
-    """Simulate test ``number`` (1-4) with the design ``design(axis)`` on every moving axis."""
+    """Simulate test ``number`` (1-4) with the design ``design(axis)`` on every moving axis.
+
+    Parameters
+    ----------
+    number : int
+        The test (1-4).
+    design : VibrationDesign
+        The design.
+    seed : int
+        The noise's seed.
+    hardware : callable, optional
+        Axis name -> PlatformHardware.
+    compensation : bool
+        Run the friction compensation.
+
+    Returns
+    -------
+    TestResult
+    """
     if number not in TESTS:
         raise ValueError(f"run_test: the paper has tests 1-4, not {number!r}")
     spec = TESTS[number]
@@ -194,7 +309,19 @@ def hardware_for(d: VibrationDesign) -> PlatformHardware:
 
 
 def run_campaign(design=paper_design, seed: int = 0) -> dict[int, TestResult]:
-    """All four tests with ``design``."""
+    """All four tests with ``design``.
+
+    Parameters
+    ----------
+    design : VibrationDesign
+        The design.
+    seed : int
+        The noise's seed.
+
+    Returns
+    -------
+    dict[int, TestResult]
+    """
     return {n: run_test(n, design, seed=seed) for n in TESTS}
 
 
@@ -202,7 +329,23 @@ def dwell_isolation(design=improved_design, name: str = "y", f_Hz=tuple(range(1,
                     amplitude: float = 4.0, table_stroke_m: float = 0.05, seed: int = 0):
     """Isolation at sinusoidal dwells 1-10 Hz: amplitude ``amplitude`` m/s^2, reduced where the
     shaking table's stroke ``table_stroke_m`` (50 mm) limits it (2 m/s^2 at 1 Hz).
-    Returns (f, ratio, peak travel [mm], peak torque [N m])."""
+    Returns (f, ratio, peak travel [mm], peak torque [N m]).
+
+    Parameters
+    ----------
+    design : VibrationDesign
+        The design.
+    name : str
+        The axis ('x', 'y' or 'z').
+    f_Hz : array_like
+        Frequencies [Hz].
+    amplitude : float
+        Acceleration amplitude [m/s^2].
+    table_stroke_m : float
+        The shaking table's stroke [m].
+    seed : int
+        The noise's seed.
+    """
     out = []
     for f in f_Hz:
         A = min(amplitude, (2 * np.pi * f) ** 2 * table_stroke_m)

@@ -62,6 +62,18 @@ def _isolation_friction_record(seed: int) -> Record:
 
 @dataclass(frozen=True)
 class Dataset:
+    """One record of ``data/``.
+
+    Attributes
+    ----------
+    path : str
+        Its path under ``data/``.
+    how : str
+        How it is made, for ``data/README.md``.
+    make : callable
+        Makes the record.
+    """
+
     path: str
     how: str
     make: Callable[[], Record]
@@ -248,7 +260,17 @@ DATASETS = (
 
 
 def write_all(data_dir) -> list[Path]:
-    """Write every record of :data:`DATASETS` under ``data_dir``; returns the paths."""
+    """Write every record of :data:`DATASETS` under ``data_dir``; returns the paths.
+
+    Parameters
+    ----------
+    data_dir : path
+        The data directory.
+
+    Returns
+    -------
+    list[Path]
+    """
     out = []
     for ds in DATASETS:
         path = Path(data_dir) / ds.path

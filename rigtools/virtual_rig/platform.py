@@ -55,6 +55,22 @@ def _sliding_friction(w: float, f: Friction, c_linear: float) -> float:
 
 @dataclass(frozen=True)
 class Sensors:
+    """The platform's accelerometers and encoder.
+
+    Attributes
+    ----------
+    accel_noise_m_per_s2 : float
+        White noise on each accelerometer, rms.
+    accel_range_m_per_s2 : float
+        The converters' range (+-).
+    accel_bits : int
+        Their resolution.
+    conditioning : Conditioning
+        The accelerometers' AC coupling and anti-alias low-pass.
+    encoder_counts_per_rev : int
+        The motor encoder's counts a revolution.
+    """
+
     accel_noise_m_per_s2: float = 0.01
     accel_range_m_per_s2: float = 50.0
     accel_bits: int = 16
@@ -64,7 +80,29 @@ class Sensors:
 
 @dataclass(frozen=True)
 class PlatformHardware:
-    """The physical axis and what may be wrong with it."""
+    """The physical axis and what may be wrong with it.
+
+    Attributes
+    ----------
+    axis : AxisParameters
+        See the summary above.
+    friction : Friction | None
+        None: the axis's own; use Friction(0,0,..) for none
+    sensors : Sensors
+        See the summary above.
+    torque_limit_Nm : float | None
+        None: the axis's F_max r
+    torque_noise_Nm : float
+        See the summary above.
+    resonance_Hz : float | None
+        Planted: upper-base mode under the top accelerometer
+    resonance_zeta : float
+        See the summary above.
+    extra_delay_s : float
+        Planted: latency beyond one sample
+    sensor_filter_Hz : float | None
+        Planted: extra 2nd-order low-pass on the top channel
+    """
 
     axis: AxisParameters
     friction: Friction | None = None            # None: the axis's own; use Friction(0,0,..) for none
@@ -86,7 +124,39 @@ class PlatformHardware:
 
 @dataclass
 class PlatformRun:
-    """Signals at the controller's rate (1 kHz)."""
+    """Signals at the controller's rate (1 kHz).
+
+    Attributes
+    ----------
+    time : np.ndarray
+        See the summary above.
+    base_true : np.ndarray
+        See the summary above.
+    top_true : np.ndarray
+        See the summary above.
+    base : np.ndarray
+        Measured, conditioned [m/s^2]
+    top : np.ndarray
+        Measured, conditioned [m/s^2]
+    x : np.ndarray
+        Travel relative to the lower base, screw side [m]
+    x_encoder : np.ndarray
+        Travel read at the motor encoder [m]
+    x_ref : np.ndarray
+        See the summary above.
+    torque : np.ndarray
+        Applied motor torque [N m]
+    command : np.ndarray
+        Torque the controller asked for, before the clip [N m]
+    friction : np.ndarray
+        Friction torque at the screw [N m]
+    torque_limit_Nm : float
+        See the summary above.
+    stroke_m : float
+        See the summary above.
+    _r : float
+        See the summary above.
+    """
 
     time: np.ndarray
     base_true: np.ndarray
@@ -154,14 +224,38 @@ def sine_base(f_Hz: float, amplitude: float, ramp_s: float = 1.0):
     """The shaking table's sinusoid of acceleration amplitude ``amplitude`` at ``f_Hz``,
     faded in over ``ramp_s``.  Made from a windowed, zero-mean displacement
     -A/w^2 sin(w t) so that the table stays where it is (an acceleration A sin(w t)
-    switched on at t = 0 would carry the table away at a mean speed A/w)."""
+    switched on at t = 0 would carry the table away at a mean speed A/w).
+
+    Parameters
+    ----------
+    f_Hz : array_like
+        Frequencies [Hz].
+    amplitude : float
+        Acceleration amplitude [m/s^2].
+    ramp_s : float
+        Fade-in time [s].
+    """
     w = TAU * f_Hz
     return _from_displacement(lambda t: -amplitude / w ** 2 * _window(t, ramp_s) * np.sin(w * t))
 
 
 def sweep_base(f0: float, f1: float, duration_s: float, amplitude: float, ramp_s: float = 0.5):
     """A linear sweep f0 -> f1 over ``duration_s`` of (nearly) constant acceleration
-    amplitude: displacement -A/w(t)^2 sin(phi(t)), windowed at the start."""
+    amplitude: displacement -A/w(t)^2 sin(phi(t)), windowed at the start.
+
+    Parameters
+    ----------
+    f0 : float
+        Start frequency [Hz].
+    f1 : float
+        End frequency [Hz].
+    duration_s : float
+        The run's length [s].
+    amplitude : float
+        Acceleration amplitude [m/s^2].
+    ramp_s : float
+        Fade-in time [s].
+    """
     k = (f1 - f0) / duration_s
 
     def x(t):
@@ -174,7 +268,19 @@ def sweep_base(f0: float, f1: float, duration_s: float, amplitude: float, ramp_s
 def circle_reference(radius_m: float, period_s: float, axis: str, ramp_s: float = 2.0):
     """Set-point of one axis for a circle of ``radius_m`` in the xz plane about the centre of
     the strokes, x = R cos(phi), z = R sin(phi), reached by a spiral: the radius and the
-    angular speed rise smoothly over ``ramp_s`` (returns x_ref(t))."""
+    angular speed rise smoothly over ``ramp_s`` (returns x_ref(t)).
+
+    Parameters
+    ----------
+    radius_m : float
+        The circle's radius [m].
+    period_s : float
+        Its period [s].
+    axis : str
+        'x' or 'z'.
+    ramp_s : float
+        Fade-in time [s].
+    """
     w = TAU / period_s
 
     def ref(t):
@@ -187,7 +293,21 @@ def circle_reference(radius_m: float, period_s: float, axis: str, ramp_s: float 
 
 
 class VirtualPlatformAxis:
-    """One axis of the platform with its controller; :meth:`run` simulates an experiment."""
+    """One axis of the platform with its controller; :meth:`run` simulates an experiment.
+
+    Parameters
+    ----------
+    hardware : callable, optional
+        Axis name -> PlatformHardware.
+    design : VibrationDesign
+        The design.
+    friction_compensation : Callable | None
+        See the summary above.
+    seed : int
+        The noise's seed.
+    reference_fallback_rad_per_s : float
+        See the summary above.
+    """
 
     def __init__(self, hardware: PlatformHardware, design: VibrationDesign | None,
                  friction_compensation: Callable | None = None, seed: int = 0,

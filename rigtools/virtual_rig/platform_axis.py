@@ -63,7 +63,21 @@ NO_FRICTION = Friction(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.0)
 
 @dataclass(frozen=True)
 class Drive:
-    """The servo drive: current loop, torque ripple and the measured current as a force."""
+    """The servo drive: current loop, torque ripple and the measured current as a force.
+
+    Attributes
+    ----------
+    current_lag_s : float
+        Time constant of the closed current loop
+    torque_noise_Nm : float
+        Torque ripple, rms, white at the controller's rate
+    current_noise_N : float
+        Current-sensor noise as a force, rms
+    force_offset_N : float
+        Current-sensor offset as a force
+    force_lsb_N : float
+        The current converter's step, as a force
+    """
 
     current_lag_s: float = 2.0e-4      # time constant of the closed current loop
     torque_noise_Nm: float = 0.002     # torque ripple, rms, white at the controller's rate
@@ -74,7 +88,21 @@ class Drive:
 
 @dataclass(frozen=True)
 class PositionController:
-    """Digital PID on the encoder: u = K_p e + K_i sum(e) T + K_d de/dt (filtered difference)."""
+    """Digital PID on the encoder: u = K_p e + K_i sum(e) T + K_d de/dt (filtered difference).
+
+    Attributes
+    ----------
+    kp_N_per_m : float
+        See the summary above.
+    ki_N_per_m_s : float
+        See the summary above.
+    kd_Ns_per_m : float
+        See the summary above.
+    derivative_filter_Hz : float
+        See the summary above.
+    rate_Hz : float
+        See the summary above.
+    """
 
     kp_N_per_m: float
     ki_N_per_m_s: float
@@ -100,6 +128,31 @@ class AxisHardware:
     ``friction`` None takes the axis's own law; ``belt_frequency_Hz`` None the axis's own
     belt (``rigid=True`` joins the two inertias); ``spring_N_per_m`` None the axis's balance
     stiffness; ``load_N`` is a constant force on the upper base along +x.
+
+    Attributes
+    ----------
+    axis : AxisParameters
+        See the summary above.
+    friction : Friction | None
+        See the summary above.
+    belt_frequency_Hz : float | None
+        See the summary above.
+    belt_damping : float | None
+        See the summary above.
+    rigid : bool
+        See the summary above.
+    spring_N_per_m : float | None
+        See the summary above.
+    spring_rest_m : float
+        See the summary above.
+    load_N : float
+        See the summary above.
+    drive : Drive
+        See the summary above.
+    counts_per_rev : int
+        See the summary above.
+    torque_limit_Nm : float | None
+        See the summary above.
     """
 
     axis: AxisParameters
@@ -147,7 +200,31 @@ class AxisHardware:
 
 @dataclass
 class AxisRun:
-    """One closed-loop run at the controller's rate; the first three are what a record holds."""
+    """One closed-loop run at the controller's rate; the first three are what a record holds.
+
+    Attributes
+    ----------
+    time : np.ndarray
+        See the summary above.
+    force : np.ndarray
+        Measured motor current as a force, T/r [N]
+    position : np.ndarray
+        Motor encoder [m]
+    reference : np.ndarray
+        Position set point [m]
+    x_screw : np.ndarray
+        True travel of the upper base [m]
+    x_motor : np.ndarray
+        True travel at the motor, r theta_m [m]
+    v_screw : np.ndarray
+        True speed of the upper base [m/s]
+    force_true : np.ndarray
+        Applied motor torque as a force [N]
+    command : np.ndarray
+        The controller's force before the clip [N]
+    force_limit_N : float
+        See the summary above.
+    """
 
     time: np.ndarray
     force: np.ndarray          # measured motor current as a force, T/r [N]
@@ -171,6 +248,27 @@ class HammerTest:
 
     ``force`` and ``acceleration`` have one row a hit; time 0 is the start of each record,
     the pulse begins ``pretrigger_s`` later.
+
+    Attributes
+    ----------
+    time : np.ndarray
+        See the summary above.
+    force : np.ndarray
+        Hammer load cell [N]
+    acceleration : np.ndarray
+        Upper-base accelerometer through its conditioning [m/s^2]
+    sample_rate_Hz : float
+        See the summary above.
+    pretrigger_s : float
+        See the summary above.
+    conditioning : Conditioning
+        See the summary above.
+    sliding_speed_rad_s : float
+        Screw speed the axis slides at when hit (0: at rest)
+    drive_torque_Nm : float
+        The constant torque the drive holds during the test
+    sliding_time_s : np.ndarray
+        Per hit: how long the screw slid after the hit (inf: throughout)
     """
 
     time: np.ndarray
@@ -191,7 +289,31 @@ class HammerTest:
 def friction_from_forces(p: AxisParameters, Fc_N: float = 0.0, Fs_N: float | None = None, c_Ns_per_m: float = 0.0,
                          vs_m_per_s: float = 0.0127, Fc_neg_N: float | None = None, Fs_neg_N: float | None = None,
                          c_neg_Ns_per_m: float | None = None) -> Friction:
-    """A :class:`Friction` at the screw from levels given as forces on the upper base (F = T / r)."""
+    """A :class:`Friction` at the screw from levels given as forces on the upper base (F = T / r).
+
+    Parameters
+    ----------
+    p : AxisParameters
+        The axis.
+    Fc_N : float
+        Coulomb level as a force [N].
+    Fs_N : float, optional
+        Static level [N].
+    c_Ns_per_m : float
+        Viscous slope [N s/m].
+    vs_m_per_s : float
+        Stribeck speed [m/s].
+    Fc_neg_N : float, optional
+        Negative direction's Coulomb level [N].
+    Fs_neg_N : float, optional
+        Its static level [N].
+    c_neg_Ns_per_m : float, optional
+        Its viscous slope [N s/m].
+
+    Returns
+    -------
+    Friction
+    """
     r = p.r_m_per_rad
     Fs_N = Fc_N if Fs_N is None else Fs_N
     Fc_neg_N = Fc_N if Fc_neg_N is None else Fc_neg_N
@@ -213,7 +335,25 @@ def _fade(t, ramp_s):
 def multisine_reference(frequencies_Hz, amplitude_m: float, seed: int = 0, ramp_s: float = 0.5,
                         centre_m: float = 0.0) -> Callable:
     """x_ref(t): equal-velocity sines at ``frequencies_Hz`` with random phases, scaled so that the
-    largest excursion is ``amplitude_m``, faded in over ``ramp_s``."""
+    largest excursion is ``amplitude_m``, faded in over ``ramp_s``.
+
+    Parameters
+    ----------
+    frequencies_Hz : array_like
+        The lines [Hz].
+    amplitude_m : float
+        The largest excursion [m].
+    seed : int
+        The noise's seed.
+    ramp_s : float
+        Fade-in time [s].
+    centre_m : float
+        The stroke's centre [m].
+
+    Returns
+    -------
+    Callable
+    """
     f = np.asarray(frequencies_Hz, dtype=float)
     if f.ndim != 1 or f.size == 0 or np.any(f <= 0):
         raise ValueError("multisine_reference: frequencies_Hz must be positive")
@@ -233,7 +373,29 @@ def chirp_reference(f0_Hz: float, f1_Hz: float, duration_s: float, acceleration_
                     ramp_s: float = 0.3, max_amplitude_m: float = 0.03, centre_m: float = 0.0) -> Callable:
     """x_ref(t): a logarithmic sweep f0 -> f1 of constant acceleration amplitude, the displacement
     amplitude a / w^2 held below ``max_amplitude_m`` by a smooth limit (a kink in the envelope
-    would be a jump of the speed)."""
+    would be a jump of the speed).
+
+    Parameters
+    ----------
+    f0_Hz : float
+        Start frequency [Hz].
+    f1_Hz : float
+        End frequency [Hz].
+    duration_s : float
+        The run's length [s].
+    acceleration_m_per_s2 : float
+        Acceleration amplitude [m/s^2].
+    ramp_s : float
+        Fade-in time [s].
+    max_amplitude_m : float
+        Largest displacement amplitude [m].
+    centre_m : float
+        The stroke's centre [m].
+
+    Returns
+    -------
+    Callable
+    """
     if not (0 < f0_Hz < f1_Hz and duration_s > 0):
         raise ValueError("chirp_reference: need 0 < f0_Hz < f1_Hz and a positive duration")
     beta = math.log(f1_Hz / f0_Hz) / duration_s
@@ -253,7 +415,31 @@ def traverse_reference(speed_m_per_s: float, half_stroke_m: float, duration_s: f
                        extra: Callable | None = None) -> Callable:
     """x_ref(t): back and forth over +-``half_stroke_m`` at ``speed_m_per_s``, the reversals rounded
     over ``corner_s`` (a Hann-window average of the triangle), faded in over ``ramp_s``, plus an
-    optional ``extra`` reference (a small broadband motion superimposed while the axis slides)."""
+    optional ``extra`` reference (a small broadband motion superimposed while the axis slides).
+
+    Parameters
+    ----------
+    speed_m_per_s : float
+        The traverse speed [m/s].
+    half_stroke_m : float
+        The half stroke [m].
+    duration_s : float
+        The run's length [s].
+    corner_s : float
+        The reversals' rounding [s].
+    rate_Hz : float
+        The grid's rate [Hz].
+    ramp_s : float
+        Fade-in time [s].
+    centre_m : float
+        The stroke's centre [m].
+    extra : callable, optional
+        A reference added on top.
+
+    Returns
+    -------
+    Callable
+    """
     if not (speed_m_per_s > 0 and half_stroke_m > 0 and duration_s > 0):
         raise ValueError("traverse_reference: speed, half stroke and duration must be positive")
     n = int(math.ceil(duration_s * rate_Hz)) + 2
@@ -275,7 +461,29 @@ def traverse_reference(speed_m_per_s: float, half_stroke_m: float, duration_s: f
 def random_reference(band_Hz: float, rms_m: float, duration_s: float, seed: int = 0, rate_Hz: float = 1000.0,
                      ramp_s: float = 0.5, centre_m: float = 0.0) -> Callable:
     """x_ref(t): white noise through a 4th-order Butterworth low-pass at ``band_Hz`` (zero phase),
-    scaled to ``rms_m``, interpolated between its samples."""
+    scaled to ``rms_m``, interpolated between its samples.
+
+    Parameters
+    ----------
+    band_Hz : float
+        The low-pass's corner [Hz].
+    rms_m : float
+        The rms [m].
+    duration_s : float
+        The run's length [s].
+    seed : int
+        The noise's seed.
+    rate_Hz : float
+        The grid's rate [Hz].
+    ramp_s : float
+        Fade-in time [s].
+    centre_m : float
+        The stroke's centre [m].
+
+    Returns
+    -------
+    Callable
+    """
     n = int(math.ceil(duration_s * rate_Hz)) + 2
     rng = np.random.default_rng(seed)
     b, a = signal.butter(4, band_Hz / (rate_Hz / 2))
@@ -366,7 +574,15 @@ class _Mechanics:
 
 
 class VirtualAxis:
-    """One platform axis on the bench: closed-loop runs and the hammer test."""
+    """One platform axis on the bench: closed-loop runs and the hammer test.
+
+    Parameters
+    ----------
+    hardware : callable, optional
+        Axis name -> PlatformHardware.
+    seed : int
+        The noise's seed.
+    """
 
     def __init__(self, hardware: AxisHardware | str = "x", seed: int = 0):
         self.hw = AxisHardware(axis(hardware)) if isinstance(hardware, str) else hardware
@@ -530,7 +746,27 @@ def identification_reference(duration_s: float = 8.0, speed_m_per_s: float = 0.0
                              wiggle_Hz: float = 30.0, wiggle_rms_m: float = 1.5e-4, seed: int = 0) -> Callable:
     """The identification experiment of Chapter 11: traverses at constant speed with a small broadband
     motion on top, so that the axis slides (friction on its sliding branch, as in the hammer test) while
-    the force carries frequencies up to and beyond the belt's."""
+    the force carries frequencies up to and beyond the belt's.
+
+    Parameters
+    ----------
+    duration_s : float
+        The run's length [s].
+    speed_m_per_s : float
+        The traverse speed [m/s].
+    half_stroke_m : float
+        The half stroke [m].
+    wiggle_Hz : float
+        The broadband motion's band [Hz].
+    wiggle_rms_m : float
+        Its rms [m].
+    seed : int
+        The noise's seed.
+
+    Returns
+    -------
+    Callable
+    """
     wiggle = random_reference(wiggle_Hz, wiggle_rms_m, duration_s, seed=seed)
     return traverse_reference(speed_m_per_s, half_stroke_m, duration_s, extra=wiggle)
 
@@ -546,20 +782,35 @@ CLEAN_AXIS = AxisHardware(axis("x"), friction=friction_from_forces(axis("x"), 0.
 
 
 def axis_x_record() -> Record:
-    """data/platform/axis_x.csv: the x axis under position control in the identification experiment."""
+    """data/platform/axis_x.csv: the x axis under position control in the identification experiment.
+
+    Returns
+    -------
+    Record
+    """
     return VirtualAxis(X_AXIS, seed=61).record(identification_reference(seed=61), 8.0,
                                                 title="x axis, traverses at 50 mm/s with a 30 Hz broadband motion")
 
 
 def axis_belt_record() -> Record:
-    """data/platform/axis_belt.csv: the y axis, a broadband motion up to 40 Hz on the traverses."""
+    """data/platform/axis_belt.csv: the y axis, a broadband motion up to 40 Hz on the traverses.
+
+    Returns
+    -------
+    Record
+    """
     return VirtualAxis(BELT_AXIS, seed=62).record(
         identification_reference(wiggle_Hz=40.0, wiggle_rms_m=2.0e-4, seed=62), 8.0,
         title="y axis, traverses at 50 mm/s with a 40 Hz broadband motion")
 
 
 def axis_clean_record() -> Record:
-    """data/platform/axis_clean.csv: a rigid, viscous axis following a multisine."""
+    """data/platform/axis_clean.csv: a rigid, viscous axis following a multisine.
+
+    Returns
+    -------
+    Record
+    """
     return VirtualAxis(CLEAN_AXIS, seed=63).record(
         multisine_reference([0.3, 0.7, 1.1, 1.7, 2.3, 3.1], 0.03, seed=63), 8.0,
         title="a rigid viscous axis following a 0.3-3.1 Hz multisine")

@@ -1,23 +1,15 @@
 """Experiment kind ``isolation``: the platform's upper-base acceleration under the vibration loop.
 
-The record holds one axis's two accelerometers at the controller's rate, through their
-conditioning: ``base [m/s^2]`` on the lower base, ``top [m/s^2]`` on the upper base, which the
-loop feeds back (paper eq. 11-12).  It must name ``# axis: x|y|z`` and ``# design:
-paper|improved`` (:data:`DESIGNS`); a record without them is refused.
-
-Nominal model: the chapter's design model as its digital controller runs it,
-:func:`rigtools.design.vibration.digital_loop` (:mod:`rigtools.physics.loop`), from the base
-acceleration the axis feels (the base reading with its conditioning undone,
-:func:`~rigtools.physics.loop.base_acceleration`); parameters ``loop_gain_ratio`` (drive,
-sensitivity, regulator gain) and ``top_gain`` (the top channel's sensitivity over the base's),
-a top offset projected out by linear least squares, the first ``settle_s`` left out.  Causes
-extend that loop (:class:`~rigtools.physics.loop.LoopCauses`): ``resonance`` (a mode under the
-accelerometer), ``time-delay`` (latency beyond one sample), ``command-saturation`` (the command
-clipped at ``limit_Nm``), ``sensor-filter`` (an extra 2nd-order Butterworth in the top channel),
-``friction`` (the Coulomb friction the compensation leaves, through the loop's friction hook,
-against one of :data:`FRICTION_MODES`).  Every model is fitted on the first two thirds by
-simulation and judged on the last third; an unstable loop is refused.  Friction's kicks ring the
-loop's lightly damped 33 Hz mode, so such a record's fit stays below a linear one's.
+The record holds one axis's two accelerometers at the controller's rate through their conditioning,
+``base [m/s^2]`` (lower base) and ``top [m/s^2]`` (upper base, fed back: paper eq. 11-12), and names
+``# axis: x|y|z`` and ``# design: paper|improved``.  Nominal model: the chapter's design model as its
+digital controller runs it (:func:`rigtools.design.vibration.digital_loop`, :mod:`rigtools.physics.loop`)
+from the base acceleration the axis feels (the reading with its conditioning undone); parameters
+``loop_gain_ratio`` and ``top_gain``, a top offset projected out.  Causes extend that loop
+(:class:`~rigtools.physics.loop.LoopCauses`): a mode under the accelerometer, extra latency, the command
+clipped, an extra low-pass in the top channel, the Coulomb friction the compensation leaves (against one
+of :data:`FRICTION_MODES`).  Models are fitted on the first two thirds by simulation, judged on the last
+third; an unstable loop is refused.  Friction's kicks ring the loop's 33 Hz mode: such fits stay lower.
 """
 from __future__ import annotations
 
@@ -40,36 +32,29 @@ __all__ = ["Isolation", "DESIGNS", "FRICTION_MODES", "design_for"]
 
 #: The designs a record may name in its ``design`` key.
 DESIGNS = {"paper": paper_design, "improved": improved_design}
-#: what the record's controller compensates: "curve" -- a share of the friction law, its Coulomb torque
-#: and its viscous slope together (the book's compensation); "viscous" -- the design's viscous part alone
+#: what the controller compensates: "curve" -- a share of the friction law (Coulomb and viscous), "viscous" alone
 FRICTION_MODES = ("curve", "viscous")
 
-config.register({
+config.register({  # bounds, start grids ((lower factor, upper factor, count) inside the bounds), refusals, no-effect levels
     "kind.isolation.min_duration_s": 3.0, "kind.isolation.min_samples": 600, "kind.isolation.settle_s": 0.25,
-    "kind.isolation.rate_Hz": (400.0, 5000.0), "kind.isolation.min_moving_share": 0.5,
-    # the base reading's rms above band_low_Hz over its noise floor (the median of the top half, Welch)
+    "kind.isolation.rate_Hz": (400.0, 5000.0), "kind.isolation.min_moving_share": 0.5, "kind.isolation.tiny": 1e-30,
     "kind.isolation.min_base_snr": 20.0, "kind.isolation.band_low_Hz": 0.5, "kind.isolation.welch_s": 4.0,
-    "kind.isolation.floor_from": 0.25, "kind.isolation.band_quantiles": (0.02, 0.98), "kind.isolation.tiny": 1e-30,
-    "kind.isolation.min_band_ratio": 1.5, "kind.isolation.gain_bounds": (0.2, 3.0),
-    # a mode from 5 Hz to 0.45 fs and reach times the band's top; a filter from 2 Hz to 0.9 Nyquist and 10 times
-    "kind.isolation.resonance_Hz": (5.0, 0.45), "kind.isolation.resonance_reach": 6.0,
-    "kind.isolation.filter_Hz": (2.0, 0.9, 10.0), "kind.isolation.min_band_top_Hz": 5.0,
-    "kind.isolation.min_limit_fraction": 0.005, "kind.isolation.limit_reach": 1.5, "kind.isolation.unreachable": 1.05,
+    "kind.isolation.floor_from": 0.25, "kind.isolation.band_quantiles": (0.02, 0.98), "kind.isolation.min_gain": 1e-9,
+    "kind.isolation.min_band_ratio": 1.5, "kind.isolation.gain_bounds": (0.2, 3.0), "kind.isolation.above": 1.01,
+    "kind.isolation.resonance_Hz": (5.0, 0.45), "kind.isolation.resonance_reach": 6.0, "kind.isolation.slide_bands": 4,
+    "kind.isolation.filter_Hz": (2.0, 0.9, 10.0), "kind.isolation.min_band_top_Hz": 5.0, "kind.isolation.limit_reach": 1.5,
+    "kind.isolation.min_limit_fraction": 0.005, "kind.isolation.unreachable": 1.05, "kind.isolation.start_margin": 1e-6,
     "kind.isolation.compensation_band_rad_per_s": 0.5, "kind.isolation.max_friction_fraction": 0.2,
-    "kind.isolation.max_compensation_share": 1.5, "kind.isolation.slide_bands": 4,
-    # no effect: a latency below this many samples, a clip on fewer samples, a Coulomb level below this share
+    "kind.isolation.max_compensation_share": 1.5, "kind.isolation.failed_residual": 10.0,
     "kind.isolation.min_delay_samples": 0.1, "kind.isolation.min_clipped_fraction": 0.002,
-    "kind.isolation.min_friction_fraction": 0.002,
-    # start grids: (lower factor, upper factor, count) inside the bounds, and values
+    "kind.isolation.min_friction_fraction": 0.002, "kind.isolation.friction_share": 0.75,
     "kind.isolation.resonance_grid": (1.05, 0.97, 16), "kind.isolation.resonance_zetas": (0.02, 0.07),
     "kind.isolation.filter_grid": (1.5, 0.97, 12), "kind.isolation.delay_ms": (0.05, 0.15, 0.3, 0.5, 0.8, 1.2, 2.0, 3.5, 6.0, 10.0),
-    "kind.isolation.limit_fractions": (0.25, 0.35, 0.45, 0.55, 0.65, 0.75, 0.85, 0.95), "kind.isolation.above": 1.01,
-    "kind.isolation.friction_levels": (0.006, 0.015, 0.03, 0.06), "kind.isolation.friction_share": 0.75,
-    # the linearised friction start: first level, share, clip of the level (of the top), a second level's factor
-    "kind.isolation.friction_start": (0.1, 0.5, 0.02, 0.9, 1.5), "kind.isolation.min_gain": 1e-9,
+    "kind.isolation.limit_fractions": (0.25, 0.35, 0.45, 0.55, 0.65, 0.75, 0.85, 0.95),
+    # the friction's levels at the design's gain; its linearised start: level, share, clip (of the top), a second level
+    "kind.isolation.friction_levels": (0.006, 0.015, 0.03, 0.06), "kind.isolation.friction_start": (0.1, 0.5, 0.02, 0.9, 1.5),
     # evaluations: a refit from a start, one cause, more causes, the short search of a friction mode
     "kind.isolation.nfev": (40, 25, 12, 6), "kind.isolation.lsq": {"diff_step": 1e-4, "ftol": 1e-8, "xtol": 1e-8},
-    "kind.isolation.start_margin": 1e-6, "kind.isolation.failed_residual": 10.0,
 })
 
 
@@ -79,17 +64,6 @@ def _c(name):
 
 _CUT = "cuts the held-out rms error of the top by {reduction_pct:.0f} % (p = {p_value:.1g})"
 
-
-def _friction_evidence(f):
-    if "compensation_share" in f:
-        against = (f"against a compensation of {f['compensation_share']:.2g} of it (and of the viscous slope) that "
-                   "follows the filtered encoder speed late")
-    else:
-        against = "which the controller does not compensate (only the design's viscous part)"
-    return (f"a Coulomb torque of {f['Tc_Nm']:.2g} N m at the screw, holding it at its reversals and flipping as it "
-            f"turns, {against}, kicks the loop at every reversal; that friction " + _CUT.format_map(f))
-
-
 _CAUSES = (
     Cause("resonance", (Parameter("f_Hz", 5.0, 2500.0, log=True), Parameter("zeta", 0.005, 0.15, log=True)),
           "a mode between the axis and the top accelerometer (a flexible upper base or sensor mount): the "
@@ -98,8 +72,7 @@ _CAUSES = (
           "between it and the axis; that mode in the loop and in the reading " + _CUT),
     Cause("time-delay", (Parameter("delay_s", 0.0, 0.02, no_effect=0.0),),
           "latency in the loop beyond the design's one sample: the torque answers the reading late",
-          lambda f: (f"the loop answers the top reading {1000 * f['delay_s']:.2g} ms later than the design's one "
-                     "sample; that latency " + _CUT.format_map(f))),
+          "the loop answers the top reading {delay_ms:.2g} ms later than the design's one sample; that latency " + _CUT),
     Cause("command-saturation", (),
           "the torque command is clipped at the drive's limit, so the loop cannot push as hard as it asks at the peaks",
           "the design's torque command would peak at {peak_command_Nm:.3g} N m; clipped at +-{limit_Nm:.3g} N m "
@@ -114,8 +87,12 @@ _CAUSES = (
           "Coulomb friction at the screw that the compensation leaves: it flips at every reversal of the screw, "
           "before the compensation (fed a filtered, lagging speed) follows, and holds the screw where the drive "
           "cannot break it away, each time kicking the loop",
-          _friction_evidence, nuisance=(Parameter("compensation_share", 0.0, 1.5),), dof=1),
+          "a Coulomb torque of {Tc_Nm:.2g} N m at the screw, holding it at its reversals and flipping as it turns, "
+          "{against}, kicks the loop at every reversal; that friction " + _CUT,
+          nuisance=(Parameter("compensation_share", 0.0, 1.5),), dof=1),
 )
+_AGAINST = ("against a compensation of {:.2g} of it (and of the viscous slope) that follows the filtered encoder "
+            "speed late", "which the controller does not compensate (only the design's viscous part)")
 _ORDER = ("resonance", "sensor-filter", "time-delay", "command-saturation", "friction")
 _PARAMS = {c.id: c.names + tuple(p.name for p in c.nuisance) for c in _CAUSES}
 #: searched in milliseconds (the search's relative steps then suit a fraction of a sample)
@@ -142,16 +119,12 @@ def design_for(axis_name: str, design_name: str) -> VibrationDesign:
 
 def _excited_band(b, fs):
     """(f_lo, f_hi, snr): the band of the base reading's power (Welch) and its rms over the noise floor's."""
-    nper = int(min(b.size // 2, round(_c("welch_s") * fs)))
-    f, P = signal.welch(b - np.mean(b), fs, nperseg=nper)
-    df = f[1] - f[0]
-    use = f >= _c("band_low_Hz")
+    f, P = signal.welch(b - np.mean(b), fs, nperseg=int(min(b.size // 2, round(_c("welch_s") * fs))))
+    df, use = f[1] - f[0], f >= _c("band_low_Hz")
     f, P = f[use], P[use]
-    top = f >= _c("floor_from") * fs
-    floor = float(np.median(P[top])) if np.any(top) else 0
+    floor = float(np.median(P[f >= _c("floor_from") * fs])) if np.any(f >= _c("floor_from") * fs) else 0
     power = np.clip(P - floor, 0, None)
-    total = float(power.sum())
-    if total <= 0:
+    if (total := float(power.sum())) <= 0:
         return 0, 0, 0
     cum = np.cumsum(power) / total
     q_lo, q_hi = _c("band_quantiles")
@@ -168,14 +141,20 @@ class _Model(FittedModel):
 
 
 class Isolation(TimeSeriesKind):
-    """The upper base's acceleration under the vibration loop (see the module docstring)."""
+    """The upper base's acceleration under the vibration loop (see the module docstring).
+
+    Attributes
+    ----------
+    causes : dict
+        The :class:`~rigtools.diagnosis.catalogue.Cause` declarations by id.
+    """
 
     name = "isolation"
     nominal_parameters = ("loop_gain_ratio", "top_gain")
     causes = {c.id: c for c in _CAUSES}
 
     @staticmethod
-    def _key(record: Record, key: str, choices) -> str:
+    def _key(record: Record, key: str, choices) -> str:  # the axis or design a record names
         if key not in record.metadata:
             raise NotIdentifiable(
                 f"{record.path or 'record'}: missing metadata key '{key}': an isolation record must say which axis "
@@ -191,8 +170,8 @@ class Isolation(TimeSeriesKind):
         design = design_for(axis_name, design_name)
         t, b, y = (record[k].astype(float) for k in ("time", "base", "top"))
         n, dt = y.size, float(np.median(np.diff(t)))
-        fs = 1 / dt
-        if not (lo := _c("rate_Hz")[0]) <= fs <= (hi := _c("rate_Hz")[1]):
+        fs, (lo, hi) = 1 / dt, _c("rate_Hz")
+        if not lo <= fs <= hi:
             raise NotIdentifiable(f"{where}: sampled at {fs:.4g} Hz; the loop model runs the design's digital "
                                   f"controller at the record's rate, which must lie within {lo:g}..{hi:g} Hz")
         if n < _c("min_samples") or n * dt < _c("min_duration_s"):
@@ -212,13 +191,11 @@ class Isolation(TimeSeriesKind):
         if np.std(b[settle:self.split(n)[0][-1] + 1]) < _c("min_moving_share") * np.std(b):
             raise NotIdentifiable(f"{where}: the base hardly moves during the first two thirds, where the models "
                                   "are fitted: loop_gain_ratio cannot be identified")
-        loop = digital_loop(design, dt, _c("compensation_band_rad_per_s"))
-        a = base_acceleration(b, dt, design.conditioning)
+        loop, a = digital_loop(design, dt, _c("compensation_band_rad_per_s")), base_acceleration(b, dt, design.conditioning)
         ctx = Context({"t": t, "b": b, "a": a, "y": y, "dt": dt, "fs": fs, "design": design, "loop": loop,
                        "band": (f_lo, f_hi), "settle": settle}, record)
         ctx.memo.update(fits={}, friction_mode=None)
-        nominal = loop.simulate(a, b)
-        if not np.all(np.isfinite(nominal)):
+        if not np.all(np.isfinite(nominal := loop.simulate(a, b))):
             raise NotIdentifiable(f"{where}: the {design_name} design of axis {axis_name} is unstable at "
                                   f"{fs:g} Hz; it cannot have taken this record")
         ctx.update(nominal_command=nominal[1], peak_command_Nm=float(np.max(np.abs(nominal[1][settle:]))),
@@ -247,12 +224,10 @@ class Isolation(TimeSeriesKind):
             return (f"the base excites only {f_lo:.3g}..{f_hi:.3g} Hz; at one frequency a {cause.replace('-', ' ')} "
                     f"cannot be told from the loop gain and the top's sensitivity (a band spanning {ratio:g} times "
                     "is needed)")
-        if cause == "resonance":
-            lo, hi = self._bounds(cause, data)["f_Hz"]
-            if hi <= 2 * lo:
-                return (f"the base excites {f_lo:.2g}..{f_hi:.2g} Hz; a mode is sought up to {_c('resonance_reach'):g} "
-                        f"times the top of that band, which leaves no range above {lo:g} Hz: a resonance above the "
-                        "band the base excites changes nothing the record holds")
+        if cause == "resonance" and (fb := self._bounds(cause, data)["f_Hz"])[1] <= 2 * (lo := fb[0]):
+            return (f"the base excites {f_lo:.2g}..{f_hi:.2g} Hz; a mode is sought up to {_c('resonance_reach'):g} "
+                    f"times the top of that band, which leaves no range above {lo:g} Hz: a resonance above the "
+                    "band the base excites changes nothing the record holds")
         if cause == "friction" and data["peak_speed_rad_per_s"] < _c("slide_bands") * _c("compensation_band_rad_per_s"):
             return (f"the design model turns the screw at most {data['peak_speed_rad_per_s']:.2g} rad/s: it hardly "
                     "slides, and a Coulomb torque that only acts at its reversals cannot be told from the loop's "
@@ -458,17 +433,16 @@ class Isolation(TimeSeriesKind):
         return model
 
     def no_effect(self, cause, fitted, ctx=None):
+        # a tenth of a sample trades against the loop gain and the timing of friction's kicks
         p = fitted.parameters
-        if cause == "time-delay":
-            # less than a tenth of a sample trades against the loop gain and the timing of friction's kicks
-            return p["delay_s"] < _c("min_delay_samples") * ctx["dt"]
-        if cause == "command-saturation":
-            return fitted.clipped_fraction < _c("min_clipped_fraction")
-        if cause == "friction":
-            return p["Tc_Nm"] < _c("min_friction_fraction") * ctx["design"].axis.torque_max_Nm
-        return False
+        return {"time-delay": lambda: p["delay_s"] < _c("min_delay_samples") * ctx["dt"],
+                "command-saturation": lambda: fitted.clipped_fraction < _c("min_clipped_fraction"),
+                "friction": lambda: p["Tc_Nm"] < _c("min_friction_fraction") * ctx["design"].axis.torque_max_Nm,
+                }.get(cause, lambda: False)()
 
     def evidence(self, cause, fitted, before, gain, ctx=None):
         fields = evidence_fields(fitted.parameters, gain.reduction, gain.p_value, before)
-        fields.update(peak_command_Nm=fitted.peak_command_Nm, clipped_pct=100 * fitted.clipped_fraction)
+        share = fields.get("compensation_share")
+        fields.update(peak_command_Nm=fitted.peak_command_Nm, clipped_pct=100 * fitted.clipped_fraction,
+                      delay_ms=1000 * fields.get("delay_s", 0), against=_AGAINST[share is None].format(share))
         return self.causes[cause].sentence(fields)
