@@ -45,7 +45,19 @@ __all__ = [
 
 @dataclass(frozen=True)
 class ToneEstimate:
-    """One tone: ``offset + amplitude * cos(2 pi frequency_hz t + phase_rad)``, t from 0."""
+    """One tone: ``offset + amplitude * cos(2 pi frequency_hz t + phase_rad)``, t from 0.
+
+    Parameters
+    ----------
+    frequency_hz : float
+        The tone's frequency.
+    amplitude : float
+        Its peak amplitude.
+    phase_rad : float
+        Its phase at t = 0 (cosine form).
+    offset : float
+        The constant beside it.
+    """
 
     frequency_hz: float
     amplitude: float
@@ -59,7 +71,19 @@ class ToneEstimate:
 
 @dataclass(frozen=True)
 class HarmonicFit:
-    """Harmonics k = 1..n of a fundamental: amplitudes, phases (cosine form) and offset."""
+    """Harmonics k = 1..n of a fundamental: amplitudes, phases (cosine form) and offset.
+
+    Parameters
+    ----------
+    fundamental_hz : float
+        The fundamental.
+    amplitudes, phases_rad : ndarray
+        Amplitude and phase (cosine form, t = 0 at the first sample) of harmonics 1..n.
+    offset : float
+        The constant.
+    residual_rms : float
+        Rms of what the fit leaves.
+    """
 
     fundamental_hz: float
     amplitudes: np.ndarray
@@ -94,11 +118,26 @@ def _tone_signal(signal, sample_rate_hz):
 def amplitude_spectrum(signal, sample_rate_hz, pad_factor: int = 1, window: str | None = None):
     """Single-sided peak amplitude spectrum, eqs. (4.47)-(4.48).
 
-    Returns ``(frequencies_hz, amplitudes)``.  With zero padding to
-    ``M = pad_factor * N`` the scaling stays 2|X|/N, as the thesis notes.
-    ``window`` (a :func:`scipy.signal.get_window` name such as ``"hann"``)
-    tapers the record first, scaled by its sum so that a tone on a bin still
-    reads its amplitude: side lobes fall faster, the main lobe widens.
+    With zero padding to ``M = pad_factor * N`` the scaling stays 2|X|/N, as
+    the thesis notes.  A ``window`` tapers the record first, scaled by its sum so
+    that a tone on a bin still reads its amplitude: side lobes fall faster, the
+    main lobe widens.
+
+    Parameters
+    ----------
+    signal : array_like
+        Samples, uniformly spaced.
+    sample_rate_hz : float
+        Sampling rate.
+    pad_factor : int
+        Zero padding M / N.
+    window : str, optional
+        A :func:`scipy.signal.get_window` name such as ``"hann"``.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Frequencies in Hz and peak amplitudes.
     """
     x, fs = _signal(signal, sample_rate_hz, minimum=2)
     if int(pad_factor) != pad_factor or pad_factor < 1:
@@ -119,7 +158,21 @@ def amplitude_spectrum(signal, sample_rate_hz, pad_factor: int = 1, window: str 
 def zero_padded_peak(signal, sample_rate_hz, pad_factor: int = 8, fmin_hz: float = 0.0):
     """The thesis's estimate: the largest bin of the zero-padded amplitude spectrum above ``fmin_hz``.
 
-    Returns a :class:`ToneEstimate` (phase from the same bin).
+    Parameters
+    ----------
+    signal : array_like
+        Samples, uniformly spaced.
+    sample_rate_hz : float
+        Sampling rate.
+    pad_factor : int
+        Zero padding M / N (the thesis's 8).
+    fmin_hz : float
+        Bins at or below it are not searched.
+
+    Returns
+    -------
+    ToneEstimate
+        Frequency, amplitude and phase of the bin, the record's mean as offset.
     """
     x, fs = _tone_signal(signal, sample_rate_hz)
     xm = x - x.mean()
@@ -146,15 +199,19 @@ def estimate_tone(signal, sample_rate_hz, fmin_hz: float | None = None, fmax_hz:
 
     Parameters
     ----------
-    signal : samples, uniformly spaced from t = 0.
-    sample_rate_hz : sampling rate.
-    fmin_hz, fmax_hz : optional search band (default: one bin above DC to Nyquist).
-    pad_factor : zero padding of the coarse search.
+    signal : array_like
+        Samples, uniformly spaced from t = 0.
+    sample_rate_hz : float
+        Sampling rate.
+    fmin_hz, fmax_hz : float, optional
+        Search band (default: one bin above DC to Nyquist).
+    pad_factor : int
+        Zero padding of the coarse search.
 
     Returns
     -------
-    ToneEstimate with frequency, amplitude, phase (cosine form, t = 0 at the first
-    sample) and offset.
+    ToneEstimate
+        Frequency, amplitude, phase (cosine form, t = 0 at the first sample) and offset.
 
     Notes
     -----
@@ -214,6 +271,20 @@ def concentrated_likelihood(signal, sample_rate_hz, frequencies_hz):
     ``f`` is maximising the Gaussian likelihood (:func:`estimate_tone`).  Away
     from 0 and Nyquist it is close to ``N mean(x)^2 + 2 |X(f)|^2 / N``, the
     periodogram of the mean-removed record plus its mean's energy.
+
+    Parameters
+    ----------
+    signal : array_like
+        Samples, uniformly spaced.
+    sample_rate_hz : float
+        Sampling rate.
+    frequencies_hz : array_like
+        Frequencies in (0, Nyquist].
+
+    Returns
+    -------
+    ndarray
+        The explained energy at each frequency.
     """
     x, fs = _signal(signal, sample_rate_hz)
     freqs = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
@@ -229,7 +300,23 @@ def _step_limit(fs, n):
 
 
 def fit_harmonics(signal, sample_rate_hz, fundamental_hz: float, n_harmonics: int = 5) -> HarmonicFit:
-    """Linear least-squares fit of an offset and harmonics 1..n of a known fundamental."""
+    """Linear least-squares fit of an offset and harmonics 1..n of a known fundamental.
+
+    Parameters
+    ----------
+    signal : array_like
+        Samples, uniformly spaced.
+    sample_rate_hz : float
+        Sampling rate.
+    fundamental_hz : float
+        The known fundamental, below Nyquist.
+    n_harmonics : int
+        Harmonics fitted (fewer if they would pass Nyquist).
+
+    Returns
+    -------
+    HarmonicFit
+    """
     x, fs = _signal(signal, sample_rate_hz)
     f0 = float(fundamental_hz)
     if not 0 < f0 < fs / 2:
@@ -252,8 +339,22 @@ def fit_harmonics(signal, sample_rate_hz, fundamental_hz: float, n_harmonics: in
 def tone_crlb(amplitude: float, noise_std: float, n_samples: int, sample_rate_hz: float = 1.0):
     """Cramer-Rao bounds for one real tone in white Gaussian noise (Rife and Boorstyn 1974).
 
-    Returns a dict with the variance bounds of ``frequency_hz`` (Hz^2),
-    ``amplitude`` and ``phase_rad``, valid for frequencies away from 0 and Nyquist.
+    Parameters
+    ----------
+    amplitude : float
+        The tone's amplitude A.
+    noise_std : float
+        The white noise's standard deviation sigma.
+    n_samples : int
+        Record length N.
+    sample_rate_hz : float
+        Sampling rate.
+
+    Returns
+    -------
+    dict
+        Variance bounds of ``frequency_hz`` (Hz^2), ``amplitude`` and ``phase_rad``,
+        valid for frequencies away from 0 and Nyquist.
     """
     a, s, n, fs = float(amplitude), float(noise_std), int(n_samples), float(sample_rate_hz)
     snr = a * a / (2 * s * s)
@@ -277,8 +378,26 @@ def tone_crlb_exact(amplitude: float, noise_std: float, n_samples: int, frequenc
     asymptotic :func:`tone_crlb`; near them the terms at twice the frequency
     and the offset couple with the tone and the bound grows.
 
-    Returns a dict of variance bounds: ``frequency_hz`` (Hz^2), ``amplitude``,
-    ``phase_rad`` (rad^2, phase at the first sample) and, with ``offset``, ``offset``.
+    Parameters
+    ----------
+    amplitude, noise_std : float
+        The tone's amplitude and the noise's standard deviation.
+    n_samples : int
+        Record length N.
+    frequency_hz : float
+        The tone's frequency, in (0, Nyquist).
+    phase_rad : float
+        Its phase at the first sample.
+    sample_rate_hz : float
+        Sampling rate.
+    offset : bool
+        The offset is unknown (estimated with the tone).
+
+    Returns
+    -------
+    dict
+        Variance bounds: ``frequency_hz`` (Hz^2), ``amplitude``, ``phase_rad`` (rad^2)
+        and, with ``offset``, ``offset``.
     """
     a, s = float(amplitude), float(noise_std)
     n, fs, f = int(n_samples), float(sample_rate_hz), float(frequency_hz)
@@ -314,6 +433,17 @@ class ToneEfficiency:
     mean over runs of each run's squared error divided by that run's exact
     bound (:func:`tone_crlb_exact`, unknown offset); ``crlb`` holds the mean
     bounds themselves and ``mse`` the mean squared errors, for plotting.
+
+    Parameters
+    ----------
+    snr_db : ndarray
+        The SNRs studied, dB.
+    runs : int
+        Runs per SNR.
+    n_samples : int
+        Record length.
+    mse_over_crlb, mse, crlb : dict
+        The ratios, the mean squared errors and the mean bounds (see above).
     """
 
     snr_db: np.ndarray
@@ -324,7 +454,17 @@ class ToneEfficiency:
     crlb: dict
 
     def worst(self, estimator: str) -> float:
-        """Largest ratio over SNR of frequency and amplitude for ``estimator``."""
+        """Largest ratio over SNR of frequency and amplitude for ``estimator``.
+
+        Parameters
+        ----------
+        estimator : str
+            ``"estimate_tone"`` or ``"zero_padded_peak"``.
+
+        Returns
+        -------
+        float
+        """
         r = self.mse_over_crlb[estimator]
         return float(max(np.max(r["frequency_hz"]), np.max(r["amplitude"])))
 
@@ -340,6 +480,25 @@ def tone_monte_carlo(snr_db, runs: int = 1000, n_samples: int = 1024, seed: int 
     estimators; the zero-padded peak uses ``M = pad_factor * N``, as the
     thesis's Example 4.3.  Runs are seeded per SNR, so a study is reproducible
     and a longer one extends a shorter.
+
+    Parameters
+    ----------
+    snr_db : array_like
+        SNRs in dB.
+    runs : int
+        Runs per SNR.
+    n_samples : int
+        Record length N.
+    seed : int
+        Master seed.
+    pad_factor : int
+        Zero padding of :func:`zero_padded_peak`.
+    band : (float, float)
+        Frequencies drawn, cycles per sample.
+
+    Returns
+    -------
+    ToneEfficiency
     """
     snrs = np.atleast_1d(np.asarray(snr_db, dtype=float))
     if snrs.ndim != 1 or not np.all(np.isfinite(snrs)):

@@ -118,6 +118,16 @@ def style(**overrides) -> _Style:
     Called as a function it sets the style for the rest of the session (call it after
     ``%matplotlib inline``, which sets rcParams of its own); used as ``with style():`` it
     restores the previous rcParams when the block ends.
+
+    Parameters
+    ----------
+    **overrides
+        rcParams that differ from :data:`RC_PARAMS`.
+
+    Returns
+    -------
+    context manager
+        Restores the previous rcParams on exit.
     """
     unknown = [key for key in overrides if key not in mpl.rcParams]
     if unknown:
