@@ -142,9 +142,7 @@ class _Structure:
     ripple: bool
     saturation: bool
 
-    @property
-    def n_linear(self) -> int:
-        return 1 + 2 * self.harmonics
+    n_linear = property(lambda self: 1 + 2 * self.harmonics)
 
 
 def _unpack(struct: _Structure, theta):
@@ -177,10 +175,8 @@ def _rails(y):
 
 
 def _hann_spectrum(r, fs, pad=4):
-    n = r.size
-    w = np.hanning(n)
-    spec = np.abs(np.fft.rfft((r - r.mean()) * w, pad * n)) * 2 / w.sum()
-    return np.fft.rfftfreq(pad * n, 1 / fs), spec
+    w = np.hanning(r.size)
+    return np.fft.rfftfreq(pad * r.size, 1 / fs), np.abs(np.fft.rfft((r - r.mean()) * w, pad * r.size)) * 2 / w.sum()
 
 
 def _reach(name, value):
@@ -257,17 +253,13 @@ class ShakerFrame(TimeSeriesKind):
         return None
 
     def regressors(self, data):
-        """The crank angle's second and third harmonics (a cubic in each also holds the 4th, 6th
-        and 9th) and time.  The fundamental is left out on purpose: on the held-out third its
-        residual is dominated by the extrapolated error of the fitted frequency, which grows with
-        time and is no cause."""
+        """The crank angle's 2nd and 3rd harmonics (a cubic in each holds the 4th, 6th and 9th) and
+        time; not the fundamental, whose held-out residual is the extrapolated error of the fitted
+        frequency, which grows with time and is no cause."""
         test = self.held_out(data)
         th = data["theta_ref"][test]
-        return {f"{_CRANK} (cos 2 theta)": np.cos(2 * th),
-                f"{_CRANK} (sin 2 theta)": np.sin(2 * th),
-                f"{_CRANK} (cos 3 theta)": np.cos(3 * th),
-                f"{_CRANK} (sin 3 theta)": np.sin(3 * th),
-                "time": data["t"][test]}
+        out = {f"{_CRANK} ({f} {k} theta)": fn(k * th) for k in (2, 3) for f, fn in (("cos", np.cos), ("sin", np.sin))}
+        return {**out, "time": data["t"][test]}
 
     # -- models -----------------------------------------------------------------------
     def _max_harmonic(self, data):
@@ -363,9 +355,7 @@ class ShakerFrame(TimeSeriesKind):
         tt = t - t0  # the models run on time from the record's start; phases are converted at the end
         t_span = tt[-1] - tt[0] + 1 / fs
         causes = tuple(causes)
-        overtones = "linkage-overtones" in causes
-        ripple = "speed-ripple" in causes
-        saturation = "sensor-saturation" in causes
+        overtones, ripple, saturation = (c in causes for c in CAUSES)
         reason = self.not_identifiable("linkage-overtones", data) if overtones else None
         if reason:
             raise NotIdentifiable(reason)
