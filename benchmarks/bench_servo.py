@@ -15,7 +15,8 @@ import control as ct
 import numpy as np
 
 from rigtools.identification.graybox import _predict
-from rigtools.physics.servo import SERVO_OUTPUT_ERROR, ServoModel, identify_servo
+from rigtools.identification.servo import SERVO_OUTPUT_ERROR, identify_servo
+from rigtools.physics.servo import ServoModel
 from rigtools.virtual_rig.servo import ServoHardware, VirtualServo
 
 DT = 0.01

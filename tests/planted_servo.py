@@ -8,11 +8,13 @@ Coulomb friction, a hard speed clip, a play operator and a two-part delay):
   by a back-EMF speed loop whose output stage saturates at the supply rails,
   stepped at 1 kHz; backlash in the screw, a transport delay of the command, a
   polarity-dependent servo gain; the potentiometer read by a 16-bit DAQ.
-* ``force``: a lumped carriage: m dv/dt = F_drive(u) - c v - F_c tanh(v / v_s)
-  integrated by fourth-order Runge-Kutta at 2 kHz, with a rounded (p-norm, p = 12) speed
-  limit on the drive, a compliant contact across the backlash gap
-  (dx_c/dt = kappa * deadband(x_nut - x_c)), the delay as a buffer of fine steps,
-  and its own sensor (white noise, 16-bit steps).
+* ``force``: :mod:`independent_servo`, written with numpy and scipy alone: a
+  voltage amplifier clipped at its rails drives a DC motor's armature (back-EMF
+  damping), the motor, screw and carriage are one mass with viscous damping and
+  Coulomb friction with stiction (stick-slip by events of ``solve_ivp``), the carriage
+  follows the nut through a compliant contact across the backlash gap, the delay
+  splits each sample interval, and the potentiometer is its own (white noise, 16-bit
+  steps).
 
 The cause, its size, the servo's gain and time constant, the excitation (random
 command steps in open loop or P control to random set points), the noise and the
@@ -25,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigtools.records import make_record
+from independent_servo import carriage_record
 from rigtools.virtual_rig.servo import PController, Potentiometer, RandomSteps, ServoHardware, VirtualServo
 
 CAUSES = ("dead-zone", "velocity-saturation", "backlash", "time-delay", "asymmetric-gain", None)
@@ -122,64 +124,5 @@ def _rig_record(case: Case):
     return rig.run(_controller(case, rng), case.duration_s, title="planted case, virtual rig")
 
 
-def _force_record(case: Case):
-    rng = np.random.default_rng(case.seed)
-    rate, sub = 100.0, 20
-    h = 1.0 / (rate * sub)
-    k, tau = case.k_mm_per_Vs, case.tau_s
-    # per unit mass: dv/dt = (drive - v) / tau - friction, speeds in mm/s
-    u0 = case.size if case.cause == "dead-zone" else 0.0
-    f = k * u0 / tau               # Coulomb friction as a deceleration [mm/s^2]
-    v_s = 0.05                     # mm/s, the tanh regularisation
-    vmax = case.size if case.cause == "velocity-saturation" else None
-    width = case.size if case.cause == "backlash" else 0.0
-    delay_steps = int(round((case.size if case.cause == "time-delay" else 0.0) / h))
-    ratio = case.size if case.cause == "asymmetric-gain" else 1.0
-    kappa = 2000.0                 # 1/s, the contact across the gap
-    load_sd = 0.03 * case.load     # mm/s per sqrt(s): the speed's random walk from a disturbing force
-    ctrl = _controller(case, rng)
-
-    def drive(u):
-        w = k * u * (ratio if u < 0 else 1.0)
-        if vmax is not None:
-            w = w / (1.0 + abs(w / vmax) ** 12) ** (1.0 / 12.0)  # a rounded knee
-        return w
-
-    def rhs(v, xn, xc, w, dist):
-        dv = (w - v) / tau - f * math.tanh(v / v_s) + dist
-        gap = xn - xc
-        half = 0.5 * width
-        push = gap - half if gap > half else gap + half if gap < -half else 0.0
-        dxc = kappa * push if width > 0 else 0.0
-        return dv, v, dxc
-
-    n = int(round(case.duration_s * rate))
-    x0 = float(rng.uniform(40.0, 70.0))
-    v, xn, xc = 0.0, x0, x0
-    history = []
-    u_rec, x_rec = np.empty(n), np.empty(n)
-    lsb = 20.0 / 65536 * 12.1
-    for i in range(n):
-        x_meas = (xc if width > 0 else xn) + case.noise_mm * rng.standard_normal()
-        x_meas = round(x_meas / lsb) * lsb
-        u = float(np.clip(ctrl(i, i / rate, x_meas), -10.0, 10.0))
-        u_rec[i], x_rec[i] = u, x_meas
-        for _ in range(sub):
-            history.append(u)
-            j = len(history) - 1 - delay_steps
-            w = drive(history[j] if j >= 0 else 0.0)
-            dist = load_sd * rng.standard_normal() / math.sqrt(h)
-            k1 = rhs(v, xn, xc, w, dist)
-            k2 = rhs(v + 0.5 * h * k1[0], xn + 0.5 * h * k1[1], xc + 0.5 * h * k1[2], w, dist)
-            k3 = rhs(v + 0.5 * h * k2[0], xn + 0.5 * h * k2[1], xc + 0.5 * h * k2[2], w, dist)
-            k4 = rhs(v + h * k3[0], xn + h * k3[1], xc + h * k3[2], w, dist)
-            v += h / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-            xn += h / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-            xc += h / 6.0 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
-    t = np.arange(n) / rate
-    return make_record("servo", {"time [s]": np.round(t, 6), "u [V]": u_rec, "x [mm]": np.round(x_rec, 5)},
-                       title="planted case, force route", sample_rate_hz="100")
-
-
 def make_case_record(case: Case):
-    return _rig_record(case) if case.route == "rig" else _force_record(case)
+    return _rig_record(case) if case.route == "rig" else carriage_record(case)

@@ -11,7 +11,8 @@ from rigtools.identification import (GrayBoxModel, IdentificationError, continuo
                                      sampled_kalman_gain, sampled_noise_covariance)
 from rigtools.identification.graybox import _filter_outputs
 from rigtools.diagnosis.statistics import whiteness
-from rigtools.physics.servo import SERVO_INNOVATIONS, SERVO_OUTPUT_ERROR, ServoModel
+from rigtools.identification.servo import SERVO_INNOVATIONS, SERVO_OUTPUT_ERROR
+from rigtools.physics.servo import ServoModel
 
 K, TAU, X0, DT = 8.0, 0.07, 50.0, 0.01
 THETA = np.array([-1 / TAU, K / TAU, X0])
@@ -123,7 +124,10 @@ def _innovations_record(n, seed, r1, r2):
     """The discrete innovations model of the sampled servo with process noise on (x, v)."""
     rng = np.random.default_rng(seed)
     a = np.array([[0.0, 1.0], [0.0, -1 / TAU]])
-    phi, gamma = ServoModel(K, TAU).discrete(DT)
+    # the zero-order hold in closed form, e = exp(-T / tau) (the record is the test's own)
+    e = np.exp(-DT / TAU)
+    phi = np.array([[1.0, TAU * (1.0 - e)], [0.0, e]])
+    gamma = np.array([[K * (DT - TAU * (1.0 - e))], [K * (1.0 - e)]])
     q = sampled_noise_covariance(a, r1, DT)
     w = rng.multivariate_normal(np.zeros(2), q, n)
     u = steps(n, seed + 1)

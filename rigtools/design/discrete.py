@@ -52,14 +52,39 @@ def _continuous(system, caller: str) -> None:
 
 
 def sample_plant(plant: ct.StateSpace, T_s: float) -> ct.StateSpace:
-    """The zero-order-hold sampling (4.8)-(4.9) of a continuous plant: ``ct.c2d(plant, T_s, 'zoh')``."""
+    """The zero-order-hold sampling (4.8)-(4.9) of a continuous plant: ``ct.c2d(plant, T_s, 'zoh')``.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A continuous plant.
+    T_s : float
+        The sample period [s].
+
+    Returns
+    -------
+    control.StateSpace
+        Sampled, with ``dt = T_s``.
+    """
     caller = "sample_plant"
     _continuous(plant, caller)
     return ct.c2d(plant, _sample_time(T_s, caller), method="zoh")
 
 
 def sampled_poles(poles, T_s: float) -> np.ndarray:
-    """z = e^(pT): where the sampling puts each continuous pole p."""
+    """z = e^(pT): where the sampling puts each continuous pole p.
+
+    Parameters
+    ----------
+    poles : array_like
+        Continuous poles [rad/s].
+    T_s : float
+        The sample period [s].
+
+    Returns
+    -------
+    ndarray
+    """
     p = np.asarray(poles, dtype=complex)
     if not np.all(np.isfinite(p)):
         raise ValueError(f"sampled_poles: the poles must be finite, got {p.tolist()}")
@@ -67,7 +92,20 @@ def sampled_poles(poles, T_s: float) -> np.ndarray:
 
 
 def discretise_design(design: ObserverStateFeedback, T_s: float) -> ObserverStateFeedback:
-    """The same design on the ZOH-sampled plant: controller and observer poles at e^(pT), L_r for Gc(1) = 1."""
+    """The same design on the ZOH-sampled plant: controller and observer poles at e^(pT), L_r for Gc(1) = 1.
+
+    Parameters
+    ----------
+    design : ObserverStateFeedback
+        A continuous design.
+    T_s : float
+        The sample period [s].
+
+    Returns
+    -------
+    ObserverStateFeedback
+        On the sampled plant.
+    """
     caller = "discretise_design"
     if not isinstance(design, ObserverStateFeedback):
         raise TypeError(f"{caller}: expected an ObserverStateFeedback, got {type(design).__name__}")
@@ -87,6 +125,17 @@ def approximate_observer_gain(design: ObserverStateFeedback, T_s: float) -> np.n
     """K_tilde = int_0^T e^(At) dt K (4.9): the continuous observer gain carried to the sampled plant.
 
     It is the input matrix of the ZOH sampling of (A, K), which python-control computes.
+
+    Parameters
+    ----------
+    design : ObserverStateFeedback
+        A continuous design.
+    T_s : float
+        The sample period [s].
+
+    Returns
+    -------
+    ndarray, shape (n, 1)
     """
     caller = "approximate_observer_gain"
     if not isinstance(design, ObserverStateFeedback):
@@ -104,6 +153,11 @@ class DifferenceEquations:
     fed the voltage the servo receives as far as the controller knows it (after the output
     limits, with a dead-zone compensation undone), the input of the model it runs, so that
     a saturated command does not mislead it.
+
+    Parameters
+    ----------
+    design : ObserverStateFeedback
+        A design on a sampled plant.
     """
 
     design: ObserverStateFeedback

@@ -58,14 +58,34 @@ def _observer_matrix(design):
 
 
 def feedback_compensator(design: ObserverStateFeedback) -> ct.StateSpace:
-    """F_y = L (sI - A + BL + KC)^-1 K (4.62), from y to -u."""
+    """F_y = L (sI - A + BL + KC)^-1 K (4.62), from y to -u.
+
+    Parameters
+    ----------
+    design : ObserverStateFeedback
+        The design.
+
+    Returns
+    -------
+    control.StateSpace
+    """
     _check(design, "feedback_compensator")
     m, _ = _observer_matrix(design)
     return ct.ss(m, design.K, design.L, 0.0, design.dt, name="Fy", inputs=["y"], outputs=["uy"])
 
 
 def prefilter(design: ObserverStateFeedback) -> ct.StateSpace:
-    """F_r = L_r (1 - L (sI - A + BL + KC)^-1 B): the prefilter of the two-degree-of-freedom form."""
+    """F_r = L_r (1 - L (sI - A + BL + KC)^-1 B): the prefilter of the two-degree-of-freedom form.
+
+    Parameters
+    ----------
+    design : ObserverStateFeedback
+        The design.
+
+    Returns
+    -------
+    control.StateSpace
+    """
     _check(design, "prefilter")
     m, b = _observer_matrix(design)
     return ct.ss(m, b * design.Lr, -design.L, design.Lr, design.dt, name="Fr", inputs=["r"],
@@ -73,26 +93,72 @@ def prefilter(design: ObserverStateFeedback) -> ct.StateSpace:
 
 
 def plant_of(design: ObserverStateFeedback) -> ct.StateSpace:
-    """The plant the design was made for, as a StateSpace from u to y."""
+    """The plant the design was made for, as a StateSpace from u to y.
+
+    Parameters
+    ----------
+    design : ObserverStateFeedback
+        The design.
+
+    Returns
+    -------
+    control.StateSpace
+    """
     _check(design, "plant_of")
     a, b, c = design._matrices()
     return ct.ss(a, b, c, 0.0, design.dt, name="G", inputs=["u"], outputs=["y"])
 
 
 def loop_gain(design: ObserverStateFeedback, plant=None) -> ct.StateSpace:
-    """G F_y, the loop broken at the plant output; ``plant`` defaults to the design model."""
+    """G F_y, the loop broken at the plant output; ``plant`` defaults to the design model.
+
+    Parameters
+    ----------
+    design : ObserverStateFeedback
+        The design.
+    plant : control.StateSpace, optional
+        The plant in the loop (default: the design model).
+
+    Returns
+    -------
+    control.StateSpace
+    """
     _check(design, "loop_gain")
     g = plant_of(design) if plant is None else plant
     return ct.series(feedback_compensator(design), g, name="GFy")
 
 
 def sensitivity(design: ObserverStateFeedback, plant=None) -> ct.StateSpace:
-    """S = (1 + G F_y)^-1 (4.63): from an output disturbance to y."""
+    """S = (1 + G F_y)^-1 (4.63): from an output disturbance to y.
+
+    Parameters
+    ----------
+    design : ObserverStateFeedback
+        The design.
+    plant : control.StateSpace, optional
+        The plant in the loop (default: the design model).
+
+    Returns
+    -------
+    control.StateSpace
+    """
     return ct.feedback(ct.ss([], [], [], 1.0, design.dt), loop_gain(design, plant), name="S")
 
 
 def complementary_sensitivity(design: ObserverStateFeedback, plant=None) -> ct.StateSpace:
-    """T = 1 - S = G F_y (1 + G F_y)^-1 (4.64): from measurement noise to -y."""
+    """T = 1 - S = G F_y (1 + G F_y)^-1 (4.64): from measurement noise to -y.
+
+    Parameters
+    ----------
+    design : ObserverStateFeedback
+        The design.
+    plant : control.StateSpace, optional
+        The plant in the loop (default: the design model).
+
+    Returns
+    -------
+    control.StateSpace
+    """
     return ct.feedback(loop_gain(design, plant), 1.0, name="T")
 
 
@@ -132,7 +198,17 @@ def _upper_frequency(system) -> float:
 
 
 def peak_gain(system) -> tuple[float, float]:
-    """max |system| over frequency and where it is (rad/s): a dense log grid, then a bounded refinement."""
+    """max |system| over frequency and where it is (rad/s): a dense log grid, then a bounded refinement.
+
+    Parameters
+    ----------
+    system : control.StateSpace or control.TransferFunction
+
+    Returns
+    -------
+    peak : float
+    frequency_rad_s : float
+    """
     system = _polynomial(system)
     w = np.logspace(-3, np.log10(_upper_frequency(system)), 4000)
     mag = _gain(system, w)
@@ -162,6 +238,15 @@ def half_power_bandwidth(system) -> float:
 
     ``ct.bandwidth`` with ``dbdrop=HALF_POWER_DB`` does the same for continuous systems; this
     one also takes a sampled system (its search stays below the Nyquist frequency).
+
+    Parameters
+    ----------
+    system : control.StateSpace or control.TransferFunction
+
+    Returns
+    -------
+    float
+        rad/s (nan if |system| never falls so far).
     """
     system = _polynomial(system)
     static = abs(complex(np.ravel(system(1.0 if system.isdtime(strict=True) else 0.0))[0]))
@@ -178,6 +263,13 @@ class LoopMargins:
     in degrees; ``Ms`` = max |S| = 1 / (distance of the Nyquist curve to -1), ``Mt`` = max |T|;
     ``bandwidth_T_rad_s`` where |T| falls to 1/sqrt(2), ``bandwidth_S_rad_s`` where |S| first
     rises to 1/sqrt(2) (below it, disturbances are attenuated).
+
+    Attributes
+    ----------
+    gain_margin, phase_margin_deg : float
+    gain_crossover_rad_s, phase_crossover_rad_s : float
+    Ms, Mt, Mt_frequency_rad_s : float
+    bandwidth_T_rad_s, bandwidth_S_rad_s : float
     """
 
     gain_margin: float
@@ -200,13 +292,34 @@ def stability_margins_of(loop) -> tuple[float, float, float, float, float]:
 
     ``ct.stability_margins`` by its polynomial method on the loop's transfer function, freed
     of the conversion's round-off (which would make it fall back to a coarse grid).
+
+    Parameters
+    ----------
+    loop : control.StateSpace or control.TransferFunction
+        A SISO loop gain.
+
+    Returns
+    -------
+    tuple of float
     """
     gm, pm, sm, wpc, wgc, _ = ct.stability_margins(_polynomial(loop), method="poly")
     return float(gm), float(pm), float(sm), float(wpc), float(wgc)
 
 
 def loop_margins(design: ObserverStateFeedback, plant=None) -> LoopMargins:
-    """Margins of G F_y, the peaks of S and T and the bandwidths of T (4.64) and S (4.63)."""
+    """Margins of G F_y, the peaks of S and T and the bandwidths of T (4.64) and S (4.63).
+
+    Parameters
+    ----------
+    design : ObserverStateFeedback
+        The design.
+    plant : control.StateSpace, optional
+        The plant in the loop (default: the design model).
+
+    Returns
+    -------
+    LoopMargins
+    """
     gm, pm, sm, wpc, wgc = stability_margins_of(loop_gain(design, plant))
     s_sys = sensitivity(design, plant)
     t_sys = complementary_sensitivity(design, plant)
@@ -224,6 +337,17 @@ def noise_to_control_gain(design: ObserverStateFeedback, plant=None) -> float:
     Noise n on the measurement reaches the control signal as u = -F_y S n; for white n of
     variance sigma^2 the variance of u is sigma^2 (C P C^T + D^2) with P the solution of the
     discrete Lyapunov equation P = A P A^T + B B^T of that system (its squared H2 norm).
+
+    Parameters
+    ----------
+    design : ObserverStateFeedback
+        A sampled design.
+    plant : control.StateSpace, optional
+        The plant in the loop (default: the design model).
+
+    Returns
+    -------
+    float
     """
     _check(design, "noise_to_control_gain")
     if not design.dt:

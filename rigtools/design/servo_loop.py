@@ -9,7 +9,8 @@ Each DAQ sample k the loop
 4. updates the observer with the voltage the servo receives as far as the controller knows
    (the written voltage, with the compensation undone),
 5. moves the servo (5.37) through its dead zone: between two samples the voltage after the
-   dead zone is constant, so the zero-order-hold sampling of (5.37) moves it exactly.
+   dead zone is constant, so the zero-order-hold sampling of (5.37) moves it exactly
+   (:class:`rigtools.physics.servo.SampledServo`, the chapter's model).
 
 Without saturation, dead zone and noise this loop is linear and equals the closed loop
 of :meth:`~rigtools.design.state_feedback.ObserverStateFeedback.closed_loop` on the
@@ -23,10 +24,12 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from rigtools.records import Record, make_record
-from rigtools.physics.servo import DAQ_RATE_HZ, U_MAX_V, ServoModel, compensate_dead_zone, dead_zone
-from rigtools.design.discrete import DifferenceEquations, sample_plant
+from rigtools.design.discrete import DifferenceEquations, discretise_design
 from rigtools.design.sensitivity import feedback_compensator
+from rigtools.design.state_feedback import ObserverStateFeedback, design_observer_state_feedback, pole_pair
+from rigtools.physics.servo import SampledServo, ServoModel, compensate_dead_zone, dead_zone
+from rigtools.records import Record, make_record
+from rigtools.rigs.servo import DAQ_RATE_HZ, SERVO_NOMINAL, U_MAX_V
 
 __all__ = [
     "setpoint_steps", "SampledController",
@@ -34,6 +37,8 @@ __all__ = [
     "simulate_servo_loop",
     "step_metrics",
     "dead_band_mm",
+    "DesignStep",
+    "design_step",
 ]
 
 
@@ -41,9 +46,20 @@ def setpoint_steps(duration_s: float, levels: Sequence[tuple[float, float]],
                    T_s: float = 1.0 / DAQ_RATE_HZ) -> tuple[np.ndarray, np.ndarray]:
     """Sample times and a piecewise-constant carriage set point.
 
-    ``levels`` is a sequence of ``(time_s, position_mm)``, the first at time 0, the times
-    increasing: the set point is ``position_mm`` from ``time_s`` on. Returns ``(t_s, r_mm)``
-    on the grid k T_s, k = 0 .. round(duration_s / T_s).
+    Parameters
+    ----------
+    duration_s : float
+        The length of the run.
+    levels : sequence of (float, float)
+        ``(time_s, position_mm)``, the first at time 0, the times increasing: the set
+        point is ``position_mm`` from ``time_s`` on.
+    T_s : float
+        The sample period (default: the DAQ's).
+
+    Returns
+    -------
+    t_s, r_mm : ndarray
+        The grid k T_s, k = 0 .. round(duration_s / T_s), and the set point on it.
     """
     caller = "setpoint_steps"
     if not (np.ndim(duration_s) == 0 and np.isfinite(duration_s) and duration_s > 0):
@@ -71,13 +87,20 @@ class ServoLoopResponse:
 
     Attributes
     ----------
-    time_s, reference_mm : the sample times and the set point.
-    position_mm, velocity_mm_per_s : the servo's true state at the samples.
-    measured_mm : the potentiometer reading the controller used (position plus noise).
-    command_V : the controller's u[k] = L_r r - L x_hat.
-    output_V : the voltage the DAQ wrote (compensated and clipped to +-10 V).
-    effective_V : what moved the servo, ``dead_zone(output_V, u0)``.
-    estimate : (N, n) the observer's state x_hat[k].
+    time_s, reference_mm : ndarray
+        The sample times and the set point.
+    position_mm, velocity_mm_per_s : ndarray
+        The servo's true state at the samples.
+    measured_mm : ndarray
+        The potentiometer reading the controller used (position plus noise).
+    command_V : ndarray
+        The controller's u[k] = L_r r - L x_hat.
+    output_V : ndarray
+        The voltage the DAQ wrote (compensated and clipped to +-10 V).
+    effective_V : ndarray
+        What moved the servo, ``dead_zone(output_V, u0)``.
+    estimate : ndarray, shape (N, n)
+        The observer's state x_hat[k].
     """
 
     time_s: np.ndarray
@@ -91,16 +114,40 @@ class ServoLoopResponse:
     estimate: np.ndarray
 
     def error_mm(self) -> np.ndarray:
-        """r - x, the set point minus the true position."""
+        """r - x, the set point minus the true position.
+
+        Returns
+        -------
+        ndarray
+        """
         return self.reference_mm - self.position_mm
 
     def final_error_mm(self, last_s: float = 0.5) -> float:
-        """The mean of r - x over the last ``last_s`` seconds."""
+        """The mean of r - x over the last ``last_s`` seconds.
+
+        Parameters
+        ----------
+        last_s : float
+
+        Returns
+        -------
+        float
+        """
         m = self.time_s >= self.time_s[-1] - last_s
         return float(np.mean(self.error_mm()[m]))
 
     def to_record(self, **metadata) -> Record:
-        """The loop as a ``servo`` record (DESIGN section 4): time, the DAQ's u and the measured x."""
+        """The loop as a ``servo`` record (DESIGN section 4): time, the DAQ's u and the measured x.
+
+        Parameters
+        ----------
+        **metadata
+            Further metadata of the record (title, source...).
+
+        Returns
+        -------
+        Record
+        """
         return make_record("servo", {"time [s]": self.time_s, "u [V]": self.output_V,
                                      "x [mm]": self.measured_mm},
                            sample_rate_hz=f"{1.0 / (self.time_s[1] - self.time_s[0]):g}", **metadata)
@@ -124,6 +171,17 @@ class SampledController:
     limit and the optional dead-zone compensation (6.5.3); the observer is fed the voltage
     the controller believes the servo receives.  The same object drives
     :func:`simulate_servo_loop` and the virtual rig (``VirtualServo.run``).
+
+    Parameters
+    ----------
+    controller : DifferenceEquations
+        The sampled control law and observer.
+    setpoint : callable
+        ``setpoint(t_s) -> r_mm``.
+    u_max_V : float
+        The output limit (the DAQ's +-10 V).
+    compensation_V : float or None
+        The u0 the dead-zone compensation adds (None: none).
     """
 
     def __init__(self, controller: DifferenceEquations, setpoint, u_max_V: float = U_MAX_V,
@@ -161,13 +219,30 @@ def simulate_servo_loop(controller: DifferenceEquations, reference_mm, servo: Se
 
     Parameters
     ----------
-    controller : the sampled controller (its design need not be for ``servo``: a model error
-        is a different ``servo`` here).
-    servo : the servo that moves, (5.37); it starts at rest at ``x0_mm`` (default: the first set point).
-    u_max_V : the DAQ's output limit (None: no limit).
-    dead_zone_V : the servo's dead zone u0 (Section 6.5.1).
-    compensation_V : the controller's estimate of u0 added as sign(u) u0 (Section 6.5.3); None: none.
-    noise_std_mm, seed : white noise on the potentiometer reading, from a seeded generator.
+    controller : DifferenceEquations
+        The sampled controller (its design need not be for ``servo``: a model error is a
+        different ``servo`` here).
+    reference_mm : array_like
+        The set point at the samples.
+    servo : ServoModel
+        The servo that moves, (5.37), stepped by :class:`~rigtools.physics.servo.SampledServo`;
+        it starts at rest at ``x0_mm`` (default: the first set point).
+    u_max_V : float or None
+        The DAQ's output limit (None: no limit).
+    dead_zone_V : float
+        The servo's dead zone u0 (Section 6.5.1).
+    compensation_V : float or None
+        The controller's estimate of u0 added as sign(u) u0 (Section 6.5.3); None: none.
+    noise_std_mm : float
+        White noise on the potentiometer reading ...
+    seed : int or None
+        ... from a generator seeded so.
+    x0_mm : float or None
+        The start position.
+
+    Returns
+    -------
+    ServoLoopResponse
     """
     caller = "simulate_servo_loop"
     if not isinstance(controller, DifferenceEquations):
@@ -185,8 +260,7 @@ def simulate_servo_loop(controller: DifferenceEquations, reference_mm, servo: Se
         raise ValueError(f"{caller}: u_max_V must be positive or None, got {u_max_V!r}")
 
     T = controller.T_s
-    plant = sample_plant(servo.state_space(), T)
-    f, g = np.asarray(plant.A, float), np.asarray(plant.B, float).ravel()
+    plant = SampledServo(servo, T, dead_zone_V)
     n = r.size
     rng = np.random.default_rng(seed)
     noise = noise_std_mm * rng.standard_normal(n) if noise_std_mm > 0 else np.zeros(n)
@@ -202,8 +276,7 @@ def simulate_servo_loop(controller: DifferenceEquations, reference_mm, servo: Se
         measured[k] = x[0] + noise[k]
         output[k] = daq(k, k * T, measured[k])
         command[k], estimates[k] = daq.last_command, daq.last_estimate
-        effective[k] = dead_zone(output[k], dead_zone_V)
-        x = f @ x + g * effective[k]
+        x, effective[k] = plant.step(x, output[k])
     return ServoLoopResponse(np.arange(n) * T, r, states[:, 0], states[:, 1], measured, command,
                              output, effective, estimates)
 
@@ -213,6 +286,20 @@ def step_metrics(time_s, position_mm, start_mm: float, target_mm: float, t_step_
 
     ``ct.step_info`` on the response after ``t_step_s``, measured from ``start_mm`` toward
     ``target_mm``; times are counted from the step.
+
+    Parameters
+    ----------
+    time_s, position_mm : array_like
+        The response.
+    start_mm, target_mm : float
+        The set point before and after the step.
+    t_step_s : float
+        When the step is.
+
+    Returns
+    -------
+    dict
+        ``rise_time_s``, ``overshoot_percent``, ``settling_time_s``.
     """
     caller = "step_metrics"
     t = _vector(time_s, "time_s", caller)
@@ -234,8 +321,74 @@ def dead_band_mm(controller: DifferenceEquations, dead_zone_V: float) -> float:
     With the carriage at rest at y the controller settles to u = F_r(1) r - F_y(1) y, and
     F_r(1) = F_y(1) because the servo integrates (Gc(1) = 1); the dead zone keeps the carriage
     where it is while |F_y(1) (r - y)| <= u0.
+
+    Parameters
+    ----------
+    controller : DifferenceEquations
+        The sampled controller.
+    dead_zone_V : float
+        The servo's dead zone u0.
+
+    Returns
+    -------
+    float
+        The half-width [mm].
     """
     if not (np.ndim(dead_zone_V) == 0 and np.isfinite(dead_zone_V) and dead_zone_V >= 0):
         raise ValueError(f"dead_band_mm: dead_zone_V must be a non-negative number, got {dead_zone_V!r}")
     fy1 = float(np.real(np.ravel(feedback_compensator(controller.design)(1.0))[0]))
     return float(dead_zone_V) / fy1
+
+
+@dataclass(frozen=True, eq=False)
+class DesignStep:
+    """An observer-based design and one set-point step of its sampled loop (:func:`design_step`).
+
+    Attributes
+    ----------
+    continuous : ObserverStateFeedback
+        The design on (5.37).
+    sampled : ObserverStateFeedback
+        The same design on the sampled plant (:func:`~rigtools.design.discrete.discretise_design`).
+    linear, limited : ServoLoopResponse
+        The step of the sampled loop without an output limit, and with the DAQ's +-10 V.
+    """
+
+    continuous: ObserverStateFeedback
+    sampled: ObserverStateFeedback
+    linear: ServoLoopResponse
+    limited: ServoLoopResponse
+
+
+def design_step(radius_rad_s: float = 15.0, angle_deg: float = 45.0, observer_factor: float = 3.0,
+                step_from_mm: float = 20.0, step_to_mm: float = 60.0, servo: ServoModel = SERVO_NOMINAL,
+                duration_s: float = 1.5, step_s: float = 0.1) -> DesignStep:
+    """Design by pole placement, sample at the DAQ rate and run one set-point step.
+
+    The controller poles are :func:`~rigtools.design.state_feedback.pole_pair` (radius,
+    angle), the observer poles the same pair ``observer_factor`` times farther out.
+
+    Parameters
+    ----------
+    radius_rad_s, angle_deg : float
+        The controller's pole pair.
+    observer_factor : float
+        How much faster the observer is.
+    step_from_mm, step_to_mm : float
+        The set point before and after the step.
+    servo : ServoModel
+        The design model, which is also the servo that moves.
+    duration_s, step_s : float
+        The run's length and the time of the step.
+
+    Returns
+    -------
+    DesignStep
+    """
+    poles = pole_pair(radius_rad_s, angle_deg)
+    design = design_observer_state_feedback(servo.state_space(), poles, observer_factor * poles)
+    sampled = discretise_design(design, 1.0 / DAQ_RATE_HZ)
+    controller = DifferenceEquations(sampled)
+    _, r = setpoint_steps(duration_s, [(0.0, step_from_mm), (step_s, step_to_mm)])
+    return DesignStep(design, sampled, simulate_servo_loop(controller, r, servo, u_max_V=None),
+                      simulate_servo_loop(controller, r, servo))

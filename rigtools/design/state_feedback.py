@@ -131,13 +131,35 @@ def _describe(modes) -> str:
 
 
 def uncontrollable_modes(plant) -> np.ndarray:
-    """The eigenvalues of A that state feedback cannot move (empty if (A, B) is controllable)."""
+    """The eigenvalues of A that state feedback cannot move (empty if (A, B) is controllable).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A SISO plant, continuous or sampled.
+
+    Returns
+    -------
+    ndarray
+        Complex eigenvalues, each as often as the rank falls short.
+    """
     a, b, _ = _siso_matrices(plant, "uncontrollable_modes")
     return _unmovable_modes(a, b, transpose=False)
 
 
 def unobservable_modes(plant) -> np.ndarray:
-    """The eigenvalues of A that do not show in y (empty if (A, C) is observable)."""
+    """The eigenvalues of A that do not show in y (empty if (A, C) is observable).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A SISO plant, continuous or sampled.
+
+    Returns
+    -------
+    ndarray
+        Complex eigenvalues.
+    """
     a, _, c = _siso_matrices(plant, "unobservable_modes")
     return _unmovable_modes(a, c, transpose=True)
 
@@ -148,7 +170,20 @@ def _rank(matrix) -> int:
 
 
 def require_controllable(plant, caller: str = "require_controllable") -> None:
-    """Refuse a plant whose controllability matrix (4.54), (B AB ... A^(n-1) B), lacks full rank."""
+    """Refuse a plant whose controllability matrix (4.54), (B AB ... A^(n-1) B), lacks full rank.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A SISO plant, continuous or sampled.
+    caller : str
+        The name the message starts with.
+
+    Raises
+    ------
+    PolePlacementError
+        Naming the modes that cannot be moved.
+    """
     a, b, _ = _siso_matrices(plant, caller)
     n = a.shape[0]
     rank = _rank(ct.ctrb(a, b))
@@ -160,7 +195,20 @@ def require_controllable(plant, caller: str = "require_controllable") -> None:
 
 
 def require_observable(plant, caller: str = "require_observable") -> None:
-    """Refuse a plant whose observability matrix (4.59), (C; CA; ...; CA^(n-1)), lacks full rank."""
+    """Refuse a plant whose observability matrix (4.59), (C; CA; ...; CA^(n-1)), lacks full rank.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A SISO plant, continuous or sampled.
+    caller : str
+        The name the message starts with.
+
+    Raises
+    ------
+    PolePlacementError
+        Naming the modes that cannot be reconstructed.
+    """
     a, _, c = _siso_matrices(plant, caller)
     n = a.shape[0]
     rank = _rank(ct.obsv(a, c))
@@ -181,6 +229,18 @@ def bisector_poles(bandwidth_rad_s: float, n: int = 2) -> np.ndarray:
     no zeros has |Gc(jw)|^2 = 1/(1 + (w/w_b)^4), so its -3 dB bandwidth is exactly w_b. For
     other n the Butterworth pattern, the same radius at angles pi/2 + (2k - 1) pi/(2n), which
     keeps that property (and for odd n includes the real pole -w_b).
+
+    Parameters
+    ----------
+    bandwidth_rad_s : float
+        The closed loop's -3 dB bandwidth w_b.
+    n : int
+        The number of poles.
+
+    Returns
+    -------
+    ndarray
+        Complex poles in conjugate pairs.
     """
     w = float(bandwidth_rad_s)
     if not (np.isfinite(w) and w > 0):
@@ -203,6 +263,18 @@ def pole_pair(radius_rad_s: float, angle_deg: float = 45.0) -> np.ndarray:
 
     ``angle_deg = 45`` is the bisector (damping cos 45 deg = 0.707); 0 is a double real pole
     (critical damping); the relative damping is cos(angle).
+
+    Parameters
+    ----------
+    radius_rad_s : float
+        The distance from the origin.
+    angle_deg : float
+        The angle from the negative real axis, in [0, 90).
+
+    Returns
+    -------
+    ndarray
+        The pair.
     """
     r, phi = float(radius_rad_s), float(angle_deg)
     if not (np.isfinite(r) and r > 0):
@@ -235,7 +307,19 @@ def _place(a, b, poles, caller: str, what: str) -> np.ndarray:
 
 
 def state_feedback_gain(plant, poles) -> np.ndarray:
-    """The state feedback L (1 x n) that puts the eigenvalues of A - BL at ``poles`` (4.51, 4.60-4.61)."""
+    """The state feedback L (1 x n) that puts the eigenvalues of A - BL at ``poles`` (4.51, 4.60-4.61).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A SISO plant, continuous or sampled.
+    poles : array_like
+        n poles in conjugate pairs, stable.
+
+    Returns
+    -------
+    ndarray, shape (1, n)
+    """
     caller = "state_feedback_gain"
     a, b, _ = _siso_matrices(plant, caller)
     require_controllable(plant, caller)
@@ -248,6 +332,17 @@ def observer_gain(plant, poles) -> np.ndarray:
 
     Placing the poles of A - KC is placing those of its transpose A^T - C^T K^T: the dual
     state-feedback problem, solvable if and only if (A, C) is observable (4.59).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A SISO plant, continuous or sampled.
+    poles : array_like
+        n poles in conjugate pairs, stable.
+
+    Returns
+    -------
+    ndarray, shape (n, 1)
     """
     caller = "observer_gain"
     a, _, c = _siso_matrices(plant, caller)
@@ -257,7 +352,19 @@ def observer_gain(plant, poles) -> np.ndarray:
 
 
 def reference_gain(plant, L) -> float:
-    """L_r that gives the closed loop (4.55) unit static gain: Gc(0) = 1 (Gc(1) = 1 if sampled)."""
+    """L_r that gives the closed loop (4.55) unit static gain: Gc(0) = 1 (Gc(1) = 1 if sampled).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A SISO plant, continuous or sampled.
+    L : array_like, shape (1, n)
+        The state feedback.
+
+    Returns
+    -------
+    float
+    """
     caller = "reference_gain"
     a, b, c = _siso_matrices(plant, caller)
     gain = np.atleast_2d(np.asarray(L, dtype=float))
@@ -338,6 +445,17 @@ def design_observer_state_feedback(plant, controller_poles, observer_poles) -> O
 
     Refuses an uncontrollable or unobservable plant, poles not in conjugate pairs, and unstable
     poles (right half-plane, or outside the unit circle for a sampled plant).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A SISO plant, continuous or sampled.
+    controller_poles, observer_poles : array_like
+        n poles each.
+
+    Returns
+    -------
+    ObserverStateFeedback
     """
     L = state_feedback_gain(plant, controller_poles)
     K = observer_gain(plant, observer_poles)

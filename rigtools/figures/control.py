@@ -8,16 +8,15 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 
-from rigtools.figures.style import COLORS, PlotHandle
-from rigtools.physics.servo import DAQ_RATE_HZ, SERVO_NOMINAL, U_MAX_V, ServoModel
-from rigtools.design.discrete import DifferenceEquations, discretise_design
 from rigtools.design.sensitivity import complementary_sensitivity, loop_gain, loop_margins, sensitivity
-from rigtools.design.servo_loop import ServoLoopResponse, setpoint_steps, simulate_servo_loop
-from rigtools.design.state_feedback import ObserverStateFeedback, design_observer_state_feedback, pole_pair
+from rigtools.design.servo_loop import ServoLoopResponse, design_step
+from rigtools.design.state_feedback import ObserverStateFeedback
+from rigtools.figures.style import COLORS, PlotHandle, _new_axes
+from rigtools.physics.servo import ServoModel
+from rigtools.rigs.servo import SERVO_NOMINAL, U_MAX_V
 
 __all__ = [
     "SETPOINT_STYLE",
@@ -34,9 +33,7 @@ SETPOINT_STYLE = dict(color="#808080", ls="--", lw=1.1)
 
 
 def _axes(ax, figsize=(7.0, 4.0)):
-    if ax is None:
-        fig, ax = plt.subplots(figsize=figsize)
-    return ax.figure, ax
+    return _new_axes(ax, figsize)
 
 
 def _response(system, w):
@@ -205,24 +202,30 @@ def plot_sensitivities(designs: Mapping[str, ObserverStateFeedback], ax=None, pl
 def plot_servo_design(radius_rad_s: float = 15.0, angle_deg: float = 45.0, observer_factor: float = 3.0,
                       step_from_mm: float = 20.0, step_to_mm: float = 60.0,
                       servo: ServoModel = SERVO_NOMINAL) -> PlotHandle:
-    """The design at a glance: a set-point step (linear design and the sampled loop with the +-10 V
-    limit) above its servo voltage, and |S|, |T| of the sampled loop; the figure of the chapter's widget.
+    """The design at a glance: a set-point step above its servo voltage, and |S|, |T| of the sampled loop.
 
-    The controller poles are :func:`~rigtools.design.state_feedback.pole_pair` (radius, angle),
-    the observer poles the same pair ``observer_factor`` times farther out.
+    The step is :func:`~rigtools.design.servo_loop.design_step`'s (the linear sampled loop
+    and the one with the +-10 V limit); the figure of the chapter's widget.
+
+    Parameters
+    ----------
+    radius_rad_s, angle_deg : float
+        The controller's pole pair (:func:`~rigtools.design.state_feedback.pole_pair`).
+    observer_factor : float
+        The observer poles are the same pair this many times farther out.
+    step_from_mm, step_to_mm : float
+        The set-point step.
+    servo : ServoModel
+        The design model.
 
     Returns
     -------
-    PlotHandle with ``axes`` = (position, voltage, sensitivities) and the lines of
-    :func:`plot_step_responses` followed by those of :func:`plot_sensitivities`.
+    PlotHandle
+        ``axes`` = (position, voltage, sensitivities) and the lines of
+        :func:`plot_step_responses` followed by those of :func:`plot_sensitivities`.
     """
-    poles = pole_pair(radius_rad_s, angle_deg)
-    design = design_observer_state_feedback(servo.state_space(), poles, observer_factor * poles)
-    sampled = discretise_design(design, 1.0 / DAQ_RATE_HZ)
-    controller = DifferenceEquations(sampled)
-    t, r = setpoint_steps(1.5, [(0.0, step_from_mm), (0.1, step_to_mm)])
-    linear = simulate_servo_loop(controller, r, servo, u_max_V=None)
-    limited = simulate_servo_loop(controller, r, servo)
+    run = design_step(radius_rad_s, angle_deg, observer_factor, step_from_mm, step_to_mm, servo)
+    linear, limited, sampled = run.linear, run.limited, run.sampled
     fig = plt.figure(figsize=(10.5, 4.8))
     grid = fig.add_gridspec(2, 2, height_ratios=[1.6, 1.0], width_ratios=[1.15, 1.0])
     ax_x = fig.add_subplot(grid[0, 0])

@@ -113,6 +113,19 @@ def sampled_noise_covariance(a, r1, dt: float):
     """Covariance of the state noise accumulated over one sample, int_0^T e^{As} R1 e^{A's} ds.
 
     Van Loan's method: one matrix exponential of [[-A, R1], [0, A']] T.
+
+    Parameters
+    ----------
+    a : array_like
+        The continuous A.
+    r1 : array_like
+        The process-noise intensity R1.
+    dt : float
+        The sample period [s].
+
+    Returns
+    -------
+    ndarray
     """
     a = np.atleast_2d(np.asarray(a, float))
     r1 = np.atleast_2d(np.asarray(r1, float))
@@ -132,11 +145,27 @@ def sampled_kalman_gain(a, c, r1, r2: float, dt: float) -> np.ndarray:
     (:func:`sampled_noise_covariance`); with Phi = e^{AT} and the variance R2 of a
     sample's measurement noise, K = Phi P C' (C P C' + R2)^-1 with P from the discrete
     Riccati equation (python-control's ``dlqe``).
+
+    Parameters
+    ----------
+    a : array_like
+        The continuous A.
+    c : array_like
+        The output matrix.
+    r1 : array_like
+        R1.
+    r2 : float
+        R2, per sample.
+    dt : float
+
+    Returns
+    -------
+    ndarray
     """
     a = np.atleast_2d(np.asarray(a, float))
     c = np.atleast_2d(np.asarray(c, float))
     n = a.shape[0]
-    phi = linalg.expm(a * dt)
+    phi = signal.cont2discrete((a, np.zeros((n, 1)), c, np.zeros((c.shape[0], 1))), dt, method="zoh")[0]
     q = sampled_noise_covariance(a, r1, dt)
     gain, _, _ = ct.dlqe(phi, np.eye(n), c, q, np.array([[float(r2)]]))
     return np.asarray(gain).reshape(n)
@@ -149,15 +178,30 @@ def continuous_kalman_gain(a, c, r1, r2: float, dt: float):
     K = P C' (R2 T)^-1 with P from the continuous Riccati equation (python-control's
     ``lqe``), and the gain of the sampled model K~ = int_0^T e^{At} dt K (4.9).
     Returns ``(K, K~)``.
+
+    Parameters
+    ----------
+    a : array_like
+        The continuous A.
+    c : array_like
+        The output matrix.
+    r1 : array_like
+        R1.
+    r2 : float
+        R2, per sample.
+    dt : float
+
+    Returns
+    -------
+    K, K_tilde : ndarray
     """
     a = np.atleast_2d(np.asarray(a, float))
     c = np.atleast_2d(np.asarray(c, float))
     n = a.shape[0]
     gain, _, _ = ct.lqe(a, np.eye(n), c, np.atleast_2d(np.asarray(r1, float)), np.array([[float(r2) * dt]]))
     gain = np.asarray(gain).reshape(n, 1)
-    m = np.zeros((n + 1, n + 1))
-    m[:n, :n], m[:n, n:] = a, gain
-    sampled = linalg.expm(m * dt)[:n, n:]
+    # K~ is the input matrix of the zero-order-hold sampling of (A, K)
+    sampled = signal.cont2discrete((a, gain, c, np.zeros((c.shape[0], 1))), dt, method="zoh")[1]
     return gain.ravel(), sampled.ravel()
 
 

@@ -18,11 +18,14 @@ Simulated here, at an internal rate of 1 kHz (ten steps per DAQ sample):
 * the potentiometer x_s = K_s y_s + b_s (5.32, Table 6.2) read by a 16-bit
   DAQ at 100 Hz with noise; the rig software reports x = 5 + x_s (5.30).
 
-The linear part is stepped exactly (its zero-order-hold transition matrix,
-:func:`scipy.linalg.expm`), the Coulomb friction implicitly (backward Euler,
-so stiction is stable at any step), the rails by clamping.  None of the
-book's servo formulas are used to make a record; the book's model (5.37) is
-what the diagnosis tests against them.
+The linear part is stepped exactly (its zero-order-hold sampling by
+:func:`scipy.signal.cont2discrete`), the Coulomb friction implicitly (backward
+Euler, so stiction is stable at any step; the Newton iteration starts from the
+stick decision of :func:`rigtools.physics.friction.stick_rule`), the rails by
+clamping.  The dead-zone compensation of 6.5.3 is the chapter's
+(:func:`rigtools.physics.servo.compensate_dead_zone`).  None of the book's servo
+model is used to make a record; the book's model (5.37) is what the diagnosis
+tests against them.
 
 Why the servo has a dead zone: it has no integrator, so at standstill its
 armature voltage is proportional to the command, K_p K_ref u, and the motor
@@ -45,10 +48,14 @@ from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
-from scipy import linalg, optimize, signal
+from scipy import optimize, signal
 
+from rigtools.physics.friction import stick_rule
+from rigtools.physics.servo import compensate_dead_zone
 from rigtools.records import Record, make_record
-from rigtools.physics.servo import DAQ_RATE_HZ, SERVO_NOMINAL, U_MAX_V
+from rigtools.rigs.servo import (DAQ_LSB_V, DAQ_RATE_HZ, DEAD_ZONE_V, POSITION_OFFSET_MM, POTENTIOMETER_B_S_MM,
+                                 POTENTIOMETER_K_S_MM_PER_V, SERVO_NOMINAL, STROKE_MM, U_MAX_V,
+                                 VELOCITY_LIMIT_MM_PER_S)
 
 __all__ = [
     "ServoHardware",
@@ -57,14 +64,7 @@ __all__ = [
     "OpenLoop",
     "PController",
     "RandomSteps",
-    "POSITION_OFFSET_MM",
-    "STROKE_MM",
 ]
-
-#: x = 5 mm + x_s: the carriage position of (5.30) with the book's b + x_F + x_0.
-POSITION_OFFSET_MM = 5.0
-#: The LA12's stroke (thesis 3.2.3).
-STROKE_MM = 100.0
 
 
 @dataclass(frozen=True)
@@ -77,6 +77,15 @@ class ServoHardware:
 
     Build it with :meth:`design` from the behaviour wanted; the properties give the
     behaviour back from the physics (the truths the tests compare estimates with).
+
+    Attributes
+    ----------
+    resistance_ohm, inductance_H, motor_constant, inertia_kg_m2, viscous_Nms, coulomb_Nm : float
+        The DC motor, referred to the screw.
+    reference_gain, negative_gain_ratio, loop_gain, ir_compensation_ohm, supply_V : float
+        The servo.
+    backlash_mm, delay_s, load_torque_rms_Nm : float
+        Further imperfections.
     """
 
     # DC motor of the LA12
@@ -163,7 +172,8 @@ class ServoHardware:
 
     @classmethod
     def design(cls, k_mm_per_Vs: float = SERVO_NOMINAL.k_mm_per_Vs, tau_s: float = SERVO_NOMINAL.tau_s,
-               dead_zone_V: float = 0.6, velocity_limit_mm_per_s: float = 40.0, **others) -> "ServoHardware":
+               dead_zone_V: float = DEAD_ZONE_V, velocity_limit_mm_per_s: float = VELOCITY_LIMIT_MM_PER_S,
+               **others) -> "ServoHardware":
         """The hardware whose static gain, dead zone, speed limit and time constant are those given.
 
         Solves the steady-state relations of the module docstring for K_ref, T_c and V_s,
@@ -205,14 +215,23 @@ class Potentiometer:
     software uses (Table 6.2); ``noise_V`` is rms white noise on y_s (2.5 mV, 0.03 mm: the
     motor's drive couples into the potentiometer's wiring), ``lsb_V`` the 16-bit step over
     +-10 V (0.004 mm).
+
+    Attributes
+    ----------
+    K_s_mm_per_V, b_s_mm : float
+        The calibration the rig software uses.
+    true_K_s_mm_per_V, true_b_s_mm : float
+        The part's.
+    noise_V, lsb_V : float
+        White noise and the DAQ's step.
     """
 
-    K_s_mm_per_V: float = 12.1
-    b_s_mm: float = 0.64
-    true_K_s_mm_per_V: float = 12.1
-    true_b_s_mm: float = 0.64
+    K_s_mm_per_V: float = POTENTIOMETER_K_S_MM_PER_V
+    b_s_mm: float = POTENTIOMETER_B_S_MM
+    true_K_s_mm_per_V: float = POTENTIOMETER_K_S_MM_PER_V
+    true_b_s_mm: float = POTENTIOMETER_B_S_MM
     noise_V: float = 0.0025
-    lsb_V: float = 20.0 / 65536
+    lsb_V: float = DAQ_LSB_V
 
     def read(self, stroke_mm, rng) -> float:
         """The carriage position x [mm] the rig software reports for a true stroke."""
@@ -224,7 +243,13 @@ class Potentiometer:
 # --- controllers: what the rig computer writes to the servo at each DAQ sample ---------------
 
 class OpenLoop:
-    """A fixed command sequence u[n] [V]."""
+    """A fixed command sequence u[n] [V].
+
+    Parameters
+    ----------
+    u : array_like
+        The command per DAQ sample [V].
+    """
 
     def __init__(self, u):
         self.u = np.asarray(u, dtype=float)
@@ -240,6 +265,15 @@ class PController:
 
     ``setpoint`` is a function of time [s] giving r [mm]; ``compensation_V`` the u0 the
     compensation adds (0: none).
+
+    Parameters
+    ----------
+    setpoint : callable
+        r(t) [mm].
+    gain_V_per_mm : float
+        K_c.
+    compensation_V : float
+        The dead zone the compensation adds (0: none).
     """
 
     def __init__(self, setpoint: Callable[[float], float], gain_V_per_mm: float = 1.0,
@@ -250,8 +284,8 @@ class PController:
 
     def __call__(self, n, t, x_mm):
         u = self.gain * (self.setpoint(t) - x_mm)
-        if self.u0 > 0 and u != 0.0:
-            u = u + math.copysign(self.u0, u)
+        if self.u0 > 0:
+            u = float(compensate_dead_zone(u, self.u0))
         return u
 
 
@@ -264,6 +298,19 @@ class RandomSteps:
     With ``keep_direction`` the sign changes only near the ends, so that the carriage
     keeps moving across the stroke (an input for identifying the linear model of a servo
     with friction: the friction then acts in one direction for seconds at a time).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    low_V, high_V : float
+        The levels' magnitudes.
+    hold_s : (float, float)
+        How long a level is held.
+    margin_mm : float
+        Within this of an end the sign points back.
+    zero_fraction : float
+    rate_hz : float
+    keep_direction : bool
     """
 
     def __init__(self, rng, low_V=0.3, high_V=3.0, hold_s=(0.3, 1.5), margin_mm=25.0,
@@ -331,10 +378,8 @@ class VirtualServo:
             a, bm = a.copy(), bm.copy()
             a[4, :], bm[4, :] = 0.0, 0.0
         n, m = a.shape[0], bm.shape[1]
-        big = np.zeros((n + m, n + m))
-        big[:n, :n], big[:n, n:] = a * h, bm * h
-        e = linalg.expm(big)
-        return e[:n, :n], e[:n, n:]
+        phi, gamma, _, _, _ = signal.cont2discrete((a, bm, np.eye(n), np.zeros((n, m))), h, method="zoh")
+        return phi, gamma
 
     def run(self, controller, duration_s: float, title: str = "carriage servo", **metadata) -> Record:
         """Run the rig for ``duration_s`` with ``controller(n, t, x_mm) -> u [V]`` and record it.
@@ -380,7 +425,7 @@ class VirtualServo:
         kref_pos, kref_neg = hw.reference_gain, hw.reference_gain * hw.negative_gain_ratio
         delay_steps = int(round(hw.delay_s / h))
         history = []  # commands per fine step, for the delay
-        lsb_u = 20.0 / 65536
+        lsb_u = DAQ_LSB_V
         u_rec = np.empty(n_samples)
         x_rec = np.empty(n_samples)
         theta_min, theta_max = 0.0, STROKE_MM / mm_per_rad
@@ -412,11 +457,9 @@ class VirtualServo:
                 va = p[4][0] * s0 + p[4][1] * s1 + p[4][2] * s2 + p[4][3] * s3 + p[4][4] * s4 + g[4][0] * w_ref + g[4][1] * td
                 # Coulomb friction, backward Euler: w + (h Tc / J) tanh(w / ws) = w_star (Newton)
                 if j_inv_h_tc > 0:
-                    wn = w_star
-                    if abs(w_star) > j_inv_h_tc + 5 * ws:
-                        wn = w_star - math.copysign(j_inv_h_tc, w_star)
-                    else:
-                        wn = 0.0
+                    # Newton's start: at rest if the friction (with the tanh's creep) holds it
+                    holds, friction = stick_rule(w_star, j_inv_h_tc + 5 * ws)
+                    wn = 0.0 if holds else w_star - math.copysign(j_inv_h_tc, friction)
                     for _ in range(30):
                         th = math.tanh(wn / ws)
                         fval = wn + j_inv_h_tc * th - w_star
