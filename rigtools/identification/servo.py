@@ -453,7 +453,8 @@ class ServoProjection:
         self.lin = projected_parameters(self.nl)
         self.homogeneous = "k_mm_per_Vs" in self.lin
         self.linear = "v0_mm_per_s" in self.lin
-        self.lower, self.upper = space._bounds_internal()
+        self.lower = space.to_internal({p.name: p.lower for p in space.parameters})
+        self.upper = space.to_internal({p.name: p.upper for p in space.parameters})
 
     def start(self, params) -> np.ndarray:
         """The search vector for full parameters (missing ones at their no-effect values).
