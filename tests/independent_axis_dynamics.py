@@ -5,8 +5,8 @@ current-controlled motor (a first-order current loop) under a continuous cascade
 (P position loop with speed feedforward, PI speed loop on the true speed of the motor), the
 belt as two masses on a spring and damper, the load's own spring and a constant load force, and
 a smooth friction law that is not the package's: tanh over 0.5 mm/s for the direction, and a
-Stribeck hump ``Fs [1 - tanh((v/vs)^2)]`` (a tanh-exponential shape, not the catalogue's
-Gaussian); sampled at 1 kHz, the encoder rounded to its own count (1 or 5 um), the current read
+rational Stribeck hump ``Fs / (1 + u^2 + u^4/2 + u^6/6)``, u = v/vs (not the catalogue's
+exponential: it falls like the Gaussian through the hump and far more slowly beyond it); sampled at 1 kHz, the encoder rounded to its own count (1 or 5 um), the current read
 with AR(1) noise.  Only the record writer comes from rigtools; the reference (the excitation) is
 given as a function of time.
 """
@@ -42,8 +42,10 @@ class Plant:
 
 
 def hump(v: float, vs: float) -> float:
-    """The Stribeck hump of unit height, ``1 - tanh((v/vs)^2)``: flat at rest, gone beyond a few vs."""
-    return 1.0 - math.tanh((v / vs) ** 2)
+    """The Stribeck hump of unit height, ``1 / (1 + u^2 + u^4/2 + u^6/6)`` with u = v / vs: flat at rest,
+    0.375 at vs, falling as 6 (vs/v)^6 far beyond it."""
+    u2 = (v / vs) ** 2
+    return 1.0 / (1.0 + u2 * (1.0 + u2 * (0.5 + u2 / 6.0)))
 
 
 def ivp_record(plant: Plant, ref, duration_s: float, noise_N: float, rng):
