@@ -281,6 +281,10 @@ def stick_rule(demand, static_level):
         The friction torque: ``demand`` where it holds, else ``static_level`` with
         the sign of ``demand`` (the body breaks away against it).
     """
+    if type(demand) is float and type(static_level) is float:  # the per-sample loops: no numpy call
+        if abs(demand) <= static_level:
+            return True, demand
+        return False, math.copysign(static_level, demand)
     if np.ndim(demand) == 0 and np.ndim(static_level) == 0:
         d, s = float(demand), float(static_level)
         if abs(d) <= s:
