@@ -7,9 +7,11 @@
   waveform (overtones included), samples two accelerometers with noise and
   16-bit quantisation, and estimates the amplitudes at the fundamental from
   1 s runs;
-* ``table``: the first-harmonic solution (describing function and harmonic
-  balance) evaluated at the set points, with multiplicative and additive noise
-  on each channel's amplitude.
+* ``table``: the independent route of ``tests/independent_mount.py`` (numpy and
+  scipy only): the periodic steady state of its own equations of motion with its
+  own smoothed friction law, by ``solve_ivp`` and shooting, level by level swept
+  upward, the amplitudes at the fundamental by least squares, with multiplicative
+  and additive errors on each channel's amplitude.
 
 The frequency grid (band, number and spacing), the number and size of the base
 levels, the mount (fn, zeta), the planted cause and its size, and the noise are
@@ -21,8 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigtools.physics.mount import harmonic_balance
-from rigtools.records import make_record
+import independent_mount
 from rigtools.virtual_rig import Accelerometer
 from rigtools.virtual_rig.mount import VirtualMount
 
@@ -104,8 +105,6 @@ def draw_cases(n: int, master_seed: int):
 
 def make_case_record(case: Case):
     rng = np.random.default_rng(case.seed)
-    ff, ll = np.meshgrid(np.array(case.f_Hz), np.array(case.levels), indexing="ij")
-    ff, ll = ff.ravel(), ll.ravel()
     if case.route == "time":
         sensor = Accelerometer(noise_m_per_s2=case.noise)
         rig = VirtualMount(fn_Hz=case.fn_Hz, zeta=case.zeta, mu_m_per_s2=case.mu_m_per_s2,
@@ -113,13 +112,6 @@ def make_case_record(case: Case):
                            base_accelerometer=sensor, top_accelerometer=sensor,
                            linkage_x_mm=float(rng.uniform(20.0, 100.0)), seed=case.seed)
         return rig.stepped_sine(case.f_Hz, case.levels, title="planted case, time-domain route")
-    base = ll * (1 + 0.03 * rng.standard_normal(ll.size))
-    t = harmonic_balance(ff, base, case.fn_Hz, case.zeta, mu_m_per_s2=case.mu_m_per_s2,
-                         k3_per_m2s2=case.k3_per_m2s2, second_mode=case.second_mode).transmissibility
-    s = case.relative_noise
-    base_read = np.abs(base * (1 + s * rng.standard_normal(ll.size)) + 3e-4 * rng.standard_normal(ll.size))
-    top_read = np.abs(base * t * (1 + s * rng.standard_normal(ll.size)) + 3e-4 * rng.standard_normal(ll.size))
-    keep = np.maximum(base_read, top_read) < 0.95 * 4 * 9.80665  # the accelerometers' range
-    return make_record("mount", {"f [Hz]": ff[keep], "base [m/s^2]": np.round(base_read[keep], 5),
-                                 "top [m/s^2]": np.round(top_read[keep], 5)},
-                       title="planted case, describing-function table route")
+    return independent_mount.record(case.seed, case.fn_Hz, case.zeta, case.f_Hz, case.levels,
+                                    mu=case.mu_m_per_s2, k3=case.k3_per_m2s2, second_mode=case.second_mode,
+                                    relative_noise=case.relative_noise)
