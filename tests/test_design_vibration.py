@@ -141,13 +141,15 @@ def test_the_design_filters_move_the_placed_poles():
 @pytest.mark.parametrize("name", ["x", "z"])
 def test_without_filters_the_rigid_loop_converges_to_the_placed_poles(name):
     d = paper_design(name)
+    # filters at 1e3..1e5 Hz: at 1e6 Hz the slow poles sit 1e6 times below the filters' and the
+    # eigenvalue solver's relative error (about 2e-7 there) is as large as the first-order term
     errors = []
-    for f in (1e4, 1e5, 1e6):
+    for f in (1e3, 1e4, 1e5):
         dd = d.with_(compensation_filter_Hz=f, derivative_filter_Hz=f)
         poles = _real_sorted(closed_loop(dd, rigid=True, acceleration_loop=False).poles())
         slow = np.sort(poles[np.abs(poles) < 1e3].real)
         errors.append(np.max(np.abs(slow - np.sort(placed_poles(d).real)) / np.abs(np.sort(placed_poles(d).real))))
-    assert errors[-1] < 1e-5
+    assert errors[-1] < 1e-4                                               # at 1e5 Hz
     assert errors[0] / errors[1] > 8 and errors[1] / errors[2] > 8       # first order in 1/f
 
 

@@ -84,7 +84,24 @@ def test_cases_cover_every_cause_and_both_routes():
 ALSO_PLANTED = {"belt-resonance": {"coulomb"}, "spring": {"force-offset"}}
 
 
+# The second route's Stribeck hump is not the catalogue's Gaussian: it falls as fast through the
+# hump and far more slowly beyond it (independent_axis_dynamics.hump).  Over a record's speeds
+# that tail is a small constant friction, which the catalogue can only call ``coulomb``; so a
+# coulomb beside a planted Stribeck hump is not "else" where it is small against the hump
+# (below TAIL_SHARE of the planted static level Fs) -- a larger one is.
+TAIL_SHARE = 0.15
+
+
+def _also_planted(case, result):
+    also = set(ALSO_PLANTED.get(case.cause, set()))
+    if case.cause == "stribeck" and "coulomb" in result.causes:
+        fc = next(f.parameters["Fc_N"] for f in result.findings if f.cause == "coulomb")
+        if abs(fc) < TAIL_SHARE * case.Fs_N:
+            also.add("coulomb")
+    return also
+
+
 def test_nothing_else_is_found_where_one_cause_is_planted(results):
     extra = [(i, r.causes) for i, (c, r) in enumerate(zip(CASES, results))
-             if c.cause and "+" not in c.cause and set(r.causes) - {c.cause} - ALSO_PLANTED.get(c.cause, set())]
+             if c.cause and "+" not in c.cause and set(r.causes) - {c.cause} - _also_planted(c, r)]
     assert len(extra) <= 2, extra
