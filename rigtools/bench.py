@@ -16,7 +16,29 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def run_benchmarks(quick: bool = False, only=None) -> dict:
-    """Run every ``benchmarks/bench_*.py`` (or those named in ``only``, e.g. ``["kinematics"]``)."""
+    """Run every ``benchmarks/bench_*.py`` (or those named in ``only``).
+
+    The benchmark modules are found in the repository's ``benchmarks/`` folder and imported
+    by name when run (the one lazy import of the package's top layer: they are scripts of the
+    repository, not modules of the package).
+
+    Parameters
+    ----------
+    quick : bool
+        Smaller sizes, for a smoke test.
+    only : iterable of str, optional
+        Benchmark names (``"kinematics"`` for ``bench_kinematics.py``).
+
+    Returns
+    -------
+    dict
+        Every benchmark's figures by name (ratios or medians).
+
+    Raises
+    ------
+    SystemExit
+        If the folder is missing or a name in ``only`` is unknown.
+    """
     folder = ROOT / "benchmarks"
     if not folder.is_dir():
         raise SystemExit(f"benchmarks folder not found at {folder}; run from a clone of the book")

@@ -8,6 +8,11 @@ import argparse
 import json
 import sys
 
+from rigtools.bench import run_benchmarks
+from rigtools.diagnosis import NotIdentifiable, catalogue, diagnose
+from rigtools.experiments import EXPERIMENTS
+from rigtools.records import RecordError, load_record
+
 __all__ = ["main"]
 
 
@@ -17,9 +22,6 @@ def _fail(message: str) -> int:
 
 
 def _diagnose(args) -> int:
-    from rigtools.diagnosis import NotIdentifiable, diagnose
-    from rigtools.records import RecordError, load_record
-
     try:
         record = load_record(args.record)
         result = diagnose(record)
@@ -37,8 +39,6 @@ def _diagnose(args) -> int:
 
 
 def _validate(args) -> int:
-    from rigtools.records import RecordError, load_record
-
     try:
         record = load_record(args.record)
     except RecordError as exc:
@@ -49,9 +49,6 @@ def _validate(args) -> int:
 
 
 def _catalogue(args) -> int:
-    from rigtools.diagnosis import catalogue
-    from rigtools.experiments import EXPERIMENTS
-
     cat = catalogue()
     if args.json:
         print(json.dumps(cat))
@@ -69,8 +66,6 @@ def _catalogue(args) -> int:
 
 
 def _bench(args) -> int:
-    from rigtools.bench import run_benchmarks
-
     only = [name.strip() for name in args.only.split(",")] if args.only else None
     results = run_benchmarks(quick=args.quick, only=only)
     if args.json:
@@ -82,6 +77,21 @@ def _bench(args) -> int:
 
 
 def main(argv=None) -> int:
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after ``python -m rigtools`` (default: ``sys.argv[1:]``):
+        ``diagnose RECORD [--json]``, ``validate RECORD``, ``catalogue [--json]`` or
+        ``bench [--json] [--quick] [--only NAMES]``.
+
+    Returns
+    -------
+    int
+        The exit code: 0, or 2 for a record that cannot be read or diagnosed (one line
+        on stderr, never a traceback).
+    """
     parser = argparse.ArgumentParser(prog="python -m rigtools",
                                      description="Records, diagnosis and benchmarks of the rig book.")
     sub = parser.add_subparsers(dest="command", required=True)

@@ -146,19 +146,40 @@ EXPERIMENTS: dict[str, ExperimentSpec] = {
 
 
 class UnknownExperimentError(KeyError, ValueError):
-    """An experiment kind that is not in :data:`EXPERIMENTS`."""
+    """An experiment kind that is not in :data:`EXPERIMENTS` (a KeyError and a ValueError).
+
+    Parameters
+    ----------
+    message : str
+        What was asked for, the closest known name and the known kinds.
+    """
 
     def __str__(self) -> str:  # KeyError would quote the message
         return str(self.args[0]) if self.args else ""
 
 
 def known_experiments() -> list[str]:
-    """Sorted list of the known experiment kind names."""
+    """The known experiment kind names.
+
+    Returns
+    -------
+    list of str
+        Sorted.
+    """
     return sorted(EXPERIMENTS)
 
 
 def get_experiment(name: str) -> ExperimentSpec:
-    """Return the spec of experiment kind `name`.
+    """The spec of experiment kind `name`.
+
+    Parameters
+    ----------
+    name : str
+        An experiment kind (``"mount"``).
+
+    Returns
+    -------
+    ExperimentSpec
 
     Raises
     ------

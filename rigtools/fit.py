@@ -7,7 +7,25 @@ __all__ = ["fit_percent"]
 
 
 def fit_percent(y, y_hat) -> float:
-    """Normalised fit of thesis eq. (4.19): ``100 (1 - ||y - y_hat|| / ||y - mean(y)||)``."""
+    """Normalised fit of thesis eq. (4.19): ``100 (1 - ||y - y_hat|| / ||y - mean(y)||)``.
+
+    Parameters
+    ----------
+    y : array_like
+        Measured output (at least two values, not constant).
+    y_hat : array_like
+        Model output, as many values.
+
+    Returns
+    -------
+    float
+        The fit, %: 100 for a perfect model, 0 for the mean, negative for worse.
+
+    Raises
+    ------
+    ValueError
+        On shapes that differ, fewer than two values or a constant ``y``.
+    """
     y = np.asarray(y, dtype=float).ravel()
     y_hat = np.asarray(y_hat, dtype=float).ravel()
     if y.shape != y_hat.shape:

@@ -20,7 +20,18 @@ _LINE_RE = re.compile(r"^(?P<digest>[0-9a-f]{64})  (?P<path>\S.*)$")
 
 
 def sha256_file(path) -> str:
-    """Hex SHA-256 of the bytes of the file at `path`."""
+    """Hex SHA-256 of the bytes of the file at `path`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A file.
+
+    Returns
+    -------
+    str
+        64 lowercase hexadecimal digits.
+    """
     digest = hashlib.sha256()
     with open(path, "rb") as handle:
         for chunk in iter(lambda: handle.read(1 << 20), b""):

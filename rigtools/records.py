@@ -494,6 +494,16 @@ def _read_text(path) -> str:
 def load_record(path) -> Record:
     """Read and validate the record file at `path`.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A record file (DESIGN section 4).
+
+    Returns
+    -------
+    Record
+        The validated record, with ``path`` set.
+
     Raises
     ------
     RecordError
@@ -505,7 +515,23 @@ def load_record(path) -> Record:
 
 
 def validate_file(path) -> Record:
-    """Validate the record file at `path`; return it (see :func:`load_record`)."""
+    """Validate the record file at `path` (see :func:`load_record`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A record file.
+
+    Returns
+    -------
+    Record
+        The record, if it is valid.
+
+    Raises
+    ------
+    RecordError
+        Naming the line and column of the first violation.
+    """
     return load_record(path)
 
 
@@ -513,6 +539,16 @@ def format_record(record: Record) -> str:
     """Text of `record`: metadata in order, header, shortest round-trip values.
 
     ``parse_record(format_record(r))`` equals `r` bit for bit.
+
+    Parameters
+    ----------
+    record : Record
+        A record.
+
+    Returns
+    -------
+    str
+        The record file's text, ending with a newline.
     """
     out = [f"# {key}: {value}" for key, value in record.metadata.items()]
     out.append(",".join(record.columns))

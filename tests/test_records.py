@@ -1,15 +1,10 @@
-"""Tests of rigtools.records and rigtools.experiments (DESIGN sections 4 and 5)."""
+"""Tests of rigtools.records (DESIGN section 4); the experiment table is tests/test_experiments.py."""
 import pickle
 
 import numpy as np
 import pytest
 
-from rigtools.experiments import (
-    EXPERIMENTS,
-    ExperimentSpec,
-    UnknownExperimentError,
-    get_experiment,
-)
+from rigtools.experiments import EXPERIMENTS
 from rigtools.records import (
     Record,
     RecordError,
@@ -185,36 +180,6 @@ def test_one_row_short_of_every_kind_is_refused(kind):
         make_record(kind, cols)
     assert f"{spec.min_rows - 1} data row(s)" in info.value.fault
     assert f"at least {spec.min_rows}" in info.value.fault
-
-
-def test_experiment_table():
-    assert sorted(EXPERIMENTS) == sorted([
-        "shaker-stroke", "shaker-frame", "servo", "mount", "axis-friction",
-        "axis-dynamics", "isolation", "potentiometer", "inverter"])
-    assert EXPERIMENTS["shaker-stroke"].columns == (
-        ("x", "mm"), ("omega", "rad/s"), ("a", "m/s^2"))
-    assert EXPERIMENTS["axis-friction"].columns == (("v", "rad/s"), ("T", "N m"))
-    assert EXPERIMENTS["axis-dynamics"].header == "time [s],force [N],position [m]"
-    assert [EXPERIMENTS[k].min_rows for k in (
-        "shaker-stroke", "shaker-frame", "servo", "mount", "axis-friction",
-        "axis-dynamics", "isolation")] == [8, 64, 50, 8, 8, 200, 200]
-    assert [EXPERIMENTS[k].time_series for k in (
-        "shaker-stroke", "shaker-frame", "servo", "mount", "axis-friction",
-        "axis-dynamics", "isolation")] == [False, True, True, False, False, True, True]
-    assert isinstance(get_experiment("mount"), ExperimentSpec)
-    assert get_experiment("isolation").time_column == "time"
-    assert get_experiment("mount").time_column is None
-
-
-def test_get_experiment_unknown_lists_kinds():
-    with pytest.raises(UnknownExperimentError) as info:
-        get_experiment("srvo")
-    message = str(info.value)
-    assert isinstance(info.value, KeyError) and isinstance(info.value, ValueError)
-    assert message.startswith("unknown experiment 'srvo'")
-    assert "did you mean 'servo'" in message
-    assert ("axis-dynamics, axis-friction, inverter, isolation, mount, potentiometer, servo, "
-            "shaker-frame, shaker-stroke") in message
 
 
 # ---------------------------------------------------------------- round trip

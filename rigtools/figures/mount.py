@@ -42,7 +42,18 @@ def _log_frequency(ax, f_lo, f_hi):
 
 
 def level_colors(n: int):
-    """``n`` colours from light to dark for base levels (the viridis map, its pale end left out)."""
+    """``n`` colours from light to dark for base levels (the viridis map, its pale end left out).
+
+    Parameters
+    ----------
+    n : int
+        The number of levels.
+
+    Returns
+    -------
+    list
+        RGBA tuples (one named colour for a single level).
+    """
     return [plt.get_cmap("viridis")(v) for v in np.linspace(0.75, 0.05, n)] if n > 1 else ["#31688e"]
 
 

@@ -16,12 +16,18 @@ class LinearRegression:
 
     Attributes
     ----------
-    names : parameter names.
-    theta : estimate (4.36), theta = pinv(Phi) y.
-    covariance : sigma^2 (Phi^T Phi)^-1 with sigma^2 = V_N N / (N - n).
-    sigma : rms of the residual, unbiased.
-    fit_percent : the fit (4.19) on the data fitted.
-    residual : y - Phi theta.
+    names : tuple of str
+        Parameter names.
+    theta : ndarray
+        Estimate (4.36), theta = pinv(Phi) y.
+    covariance : ndarray
+        sigma^2 (Phi^T Phi)^-1 with sigma^2 = V_N N / (N - n).
+    sigma : float
+        Rms of the residual, unbiased.
+    fit_percent : float
+        The fit (4.19) on the data fitted.
+    residual : ndarray
+        y - Phi theta.
     """
 
     names: tuple[str, ...]
@@ -33,15 +39,38 @@ class LinearRegression:
 
     @property
     def std_errors(self) -> np.ndarray:
+        """Standard errors of the parameters, the root of the covariance's diagonal."""
         return np.sqrt(np.diag(self.covariance))
 
     def __getitem__(self, name: str) -> float:
         return float(self.theta[self.names.index(name)])
 
     def std_error(self, name: str) -> float:
+        """The standard error of parameter ``name``.
+
+        Parameters
+        ----------
+        name : str
+            A parameter's name.
+
+        Returns
+        -------
+        float
+        """
         return float(self.std_errors[self.names.index(name)])
 
     def table(self, digits: int = 4) -> str:
+        """The estimates with their standard errors and the fit, one per line.
+
+        Parameters
+        ----------
+        digits : int
+            Significant digits of the estimates.
+
+        Returns
+        -------
+        str
+        """
         rows = [f"{n:>10s} = {t:.{digits}g} +- {s:.2g}" for n, t, s in zip(self.names, self.theta, self.std_errors)]
         return "\n".join(rows + [f"{'fit':>10s} = {self.fit_percent:.2f} %"])
 
@@ -49,8 +78,25 @@ class LinearRegression:
 def linear_regression(phi, y, names=None) -> LinearRegression:
     """Least-squares estimate of ``theta`` in ``y = Phi theta + e`` with its covariance.
 
-    Refuses a regressor matrix without full column rank (the data cannot
-    identify every parameter) and non-finite input.
+    Parameters
+    ----------
+    phi : array_like
+        The regressors, shape (N, n) (or (N,) for one).
+    y : array_like
+        The measurements, N values.
+    names : sequence of str, optional
+        The parameters' names (default ``theta1``, ``theta2``, ...).
+
+    Returns
+    -------
+    LinearRegression
+
+    Raises
+    ------
+    ValueError
+        On non-finite input, mismatched sizes, no more rows than parameters, or a
+        regressor matrix without full column rank (the data cannot identify every
+        parameter).
     """
     phi = np.asarray(phi, dtype=float)
     y = np.asarray(y, dtype=float).ravel()

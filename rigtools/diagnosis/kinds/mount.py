@@ -92,7 +92,7 @@ _CUBIC_FUNDAMENTAL = 0.75
 _DB_PER_NEPER = 20.0 / np.log(10.0)
 
 
-def _db(t):
+def _db(t):  # transmissibility in dB
     return 20 * np.log10(t)
 
 
@@ -165,26 +165,28 @@ class WeightedValidated(Validated):
     weights: np.ndarray | None = None
 
     @property
-    def error(self) -> np.ndarray:
-        """The standardised held-out error ``w (y - y_hat)``."""
+    def error(self) -> np.ndarray:  # the standardised held-out error
         return self.weights * (self.y - self.y_hat)
 
     @property
-    def error_db(self) -> np.ndarray:
-        """The held-out error in dB."""
+    def error_db(self) -> np.ndarray:  # the held-out error in dB
         return self.y - self.y_hat
 
 
 class Mount(TableKind):
-    """The ``mount`` kind: the linear mount extended by :data:`CAUSES`, weighted rows, k-fold validation."""
+    """The ``mount`` kind: the linear mount extended by :data:`CAUSES`, weighted rows, k-fold validation.
+
+    Attributes
+    ----------
+    name, nominal_parameters, causes : the kind's id, the nominal parameters, :data:`CAUSES` by id.
+    """
 
     name = "mount"
     nominal_parameters = ("fn_Hz", "zeta")
     causes = _BY_ID
 
     def prepare(self, record: Record) -> Context:
-        """``f``, ``base``, ``top``, ``y`` (dB) and ``w`` (weights) in a Context; refuses what cannot
-        identify the linear mount."""
+        """``f``, ``base``, ``top``, ``y`` (dB), ``w`` (weights) in a Context, or NotIdentifiable."""
         where = record.path or "record"
         f, base, top = (np.asarray(record[k], float) for k in ("f", "base", "top"))
         for name, v in (("f", f), ("base", base), ("top", top)):
@@ -243,13 +245,11 @@ class Mount(TableKind):
                 return f"the record has {n} distinct frequencies; a second mode needs at least {least}"
         return None
 
-    def validate(self, causes, data) -> WeightedValidated:
-        """k-fold held-out transmissibility, its errors standardised by the rows' weights."""
+    def validate(self, causes, data) -> WeightedValidated:  # k-fold, errors standardised by the weights
         plain = super().validate(causes, data)
         return WeightedValidated(plain.y, plain.y_hat, data["w"])
 
     def regressors(self, data):
-        """The frequency and the (log) base level."""
         return {"the frequency f": data["f"], "the base level": np.log(data["base"])}
 
     @staticmethod
@@ -389,8 +389,7 @@ class Mount(TableKind):
         return float(np.max(np.abs(with_cause - without) * data["w"]))
 
     def no_effect(self, cause, fitted, ctx=None):
-        """A cause that changes no row by ``kind.mount.min_effect_sigmas`` standard deviations of the error
-        model is not one the record shows, however much noise it fits."""
+        """No row changed by ``kind.mount.min_effect_sigmas`` standard deviations: no effect at all."""
         return self.effect_size(cause, fitted, ctx) < config.get("kind.mount.min_effect_sigmas")
 
     def evidence(self, cause, fitted, before: list[Structure], gain, ctx=None):
