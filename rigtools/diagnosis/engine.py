@@ -1,9 +1,13 @@
 """The diagnosis: what the nominal model gets wrong, which named cause explains it, and the gain.
 
 The engine is general; each experiment kind (:mod:`rigtools.diagnosis.kinds`)
-supplies its nominal model, its catalogue of causes (named extensions of the
-nominal model), how a model is validated on data it was not fitted to, and
-the regressors its residual is examined against.
+supplies its nominal model (built on :mod:`rigtools.physics`), its catalogue of
+causes declared as data (:class:`~rigtools.diagnosis.catalogue.Cause`: named
+extensions of the nominal model with their parameters, bounds and evidence), how
+a model is validated on data it was not fitted to, and the regressors its
+residual is examined against.  The engine prepares the record once into a
+:class:`~rigtools.diagnosis.catalogue.Context` and hands it to every call; the
+decision's numbers are named defaults (``config.defaults["diagnosis.*"]``).
 
 Procedure (DESIGN section 5):
 
@@ -37,7 +41,6 @@ from rigtools.diagnosis.statistics import (Improvement, Structure, effective_sam
 
 __all__ = [
     "NotIdentifiable",
-    "CauseInfo",
     "FittedModel",
     "Validated",
     "ExperimentKind",
@@ -99,23 +102,6 @@ def metadata_number(record: Record, key: str, default: float) -> float:
     if not (np.isfinite(value) and value > 0):
         raise NotIdentifiable(f"{record.path or 'record'}: metadata {key} {text!r} is not a positive number")
     return value
-
-
-@dataclass(frozen=True)
-class CauseInfo:
-    """A named cause: its id, its parameters (names carry units) and what it is physically."""
-
-    id: str
-    parameters: tuple[str, ...]
-    summary: str
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        return tuple(self.parameters)
-
-    @property
-    def extra_parameters(self) -> int:
-        return len(self.parameters)
 
 
 @dataclass
@@ -195,7 +181,7 @@ class ExperimentKind(ABC):
 
     name: str = ""
     nominal_parameters: tuple[str, ...] = ()
-    causes: dict[str, CauseInfo] = {}
+    causes: dict[str, Cause] = {}
     # causes that cannot be combined in one model (frozensets of ids)
     exclusive: tuple[frozenset, ...] = ()
     # held-out errors are correlated in time (time series): the tests count effective samples
@@ -229,18 +215,12 @@ class ExperimentKind(ABC):
     def no_effect(self, cause: str, fitted: FittedModel, ctx=None) -> bool:
         """True if the fitted cause parameters amount to no effect at all (the declared
         negligible ranges of :class:`~rigtools.diagnosis.catalogue.Cause`)."""
-        info = self.causes[cause]
-        return isinstance(info, Cause) and info.is_negligible(fitted.parameters)
+        return self.causes[cause].is_negligible(fitted.parameters)
 
     def evidence(self, cause: str, fitted: FittedModel, before: list[Structure], gain: Improvement,
                  ctx=None) -> str:
         """The evidence sentence of ``cause``: the declaration's template with the fitted numbers."""
-        info = self.causes[cause]
-        if isinstance(info, Cause):
-            return info.sentence(evidence_fields(fitted.parameters, gain.reduction, gain.p_value, before))
-        params = ", ".join(f"{k} = {_fmt(v)}" for k, v in fitted.cause_parameters(info).items())
-        return (f"{info.summary}: with {params} the held-out rms error falls by "
-                f"{100 * gain.reduction:.0f} % (one-sided p = {gain.p_value:.1g}).")
+        return self.causes[cause].sentence(evidence_fields(fitted.parameters, gain.reduction, gain.p_value, before))
 
     def combinable(self, causes: tuple[str, ...]) -> bool:
         s = set(causes)
