@@ -64,13 +64,14 @@ class VibrationDesign:
     Attributes
     ----------
     axis : AxisParameters
-        See the summary above.
+        The axis the design is for: its two-inertia model, belt, friction and limits.
     mu_Nm_per_m_s2 : float
-        See the summary above.
+        The regulator gain mu of eq. (12), the feedback gain g folded in [N m per m/s^2]: the motor
+        torque per unit of upper-base acceleration at low frequency.
     pole_Hz : float
-        See the summary above.
+        The regulator's pole f_p = omega_p / 2 pi of eq. (12) [Hz]; the paper's 2 Hz by default.
     zero_Hz : float
-        See the summary above.
+        The regulator's zero f_z = omega_z / 2 pi of eq. (12) [Hz]; the paper's 20 Hz by default.
     notch_Hz : float | None
         None: no notch
     notch_depth : float
@@ -78,17 +79,22 @@ class VibrationDesign:
     notch_width : float
         Zeta of its poles
     position_Hz : float
-        See the summary above.
+        The natural frequency f_n at which the position PD places the rigid axis's poles [Hz]; 2 Hz
+        for x and y, 1 Hz for z in the paper (Sec. V.C).
     position_damping : float
-        See the summary above.
+        The damping ratio zeta_n of those poles; the paper's 1.1 (two real poles) by default.
     derivative_filter_Hz : float
-        See the summary above.
+        Corner of the first-order low-pass on the PD's derivative term, K_d s / (1 + s/w_f)
+        with w_f = 2 pi f [Hz].
     conditioning : Conditioning
-        See the summary above.
+        The top accelerometer's signal conditioning H_c(s) (default a 0.2 Hz AC coupling and a
+        2nd-order 60 Hz Butterworth low-pass); analogue, so not part of the discrete controller.
     sample_rate_Hz : float
-        See the summary above.
+        The digital controller's sample rate [Hz] (the platform's 1 kHz by default): the rate of the
+        Tustin discretisation and the Nyquist limit of the margins' frequency grid.
     integral_Hz : float
-        See the summary above.
+        Corner of an optional integral factor (1 + omega_i/s) on the regulator, omega_i = 2 pi f
+        [Hz]: more gain on the acceleration error below it; 0 for none (the paper's).
     feedforward : float
         Share of the base-acceleration feedforward (0..1)
     viscous_compensation : float
@@ -96,11 +102,14 @@ class VibrationDesign:
     compensation_filter_Hz : float
         Low-pass on the encoder speed the compensation uses
     predicted_speed : bool
-        See the summary above.
+        Give the friction compensation, above ``compensation_filter_Hz``, the speed the isolation
+        predicts (minus the lower base's speed, its accelerometer integrated and high-passed)
+        instead of the encoder's: a complementary blend with no lag and no loop through the belt.
+        False (the paper's): the filtered encoder speed alone.
     position_integral_Hz : float
         Integral action of the position loop (drift)
     name : str
-        See the summary above.
+        A label for the design (``'paper'``, ``'improved'``); it does not change the dynamics.
     """
 
     axis: AxisParameters
@@ -1031,13 +1040,15 @@ class LimitCycle:
     Attributes
     ----------
     share : float
-        See the summary above.
+        The friction compensation's share of the friction law (> 1: over-compensated).
     f_Hz : float
-        See the summary above.
+        Frequency of the limit cycle, w / 2 pi with w^2 = K_p / (m + mu) (the balance spring's
+        stiffness included in K_p) [Hz].
     speed_rad_per_s : float
-        See the summary above.
+        Amplitude V of the screw speed on the cycle, the larger (stable) solution of
+        K_d r = (share - 1) N(V) [rad/s].
     amplitude_m : float
-        See the summary above.
+        Amplitude X = V r / w of the upper base's travel on the cycle [m].
     """
 
     share: float

@@ -85,19 +85,20 @@ class PlatformHardware:
     Attributes
     ----------
     axis : AxisParameters
-        See the summary above.
+        The axis simulated: the two-inertia model of eq. (8), its friction, torque limit and stroke.
     friction : Friction | None
         None: the axis's own; use Friction(0,0,..) for none
     sensors : Sensors
-        See the summary above.
+        The accelerometers (noise, range, resolution, conditioning) and the motor encoder.
     torque_limit_Nm : float | None
         None: the axis's F_max r
     torque_noise_Nm : float
-        See the summary above.
+        A white torque disturbance on the applied motor torque, rms, one draw a controller
+        sample [N m].
     resonance_Hz : float | None
         Planted: upper-base mode under the top accelerometer
     resonance_zeta : float
-        See the summary above.
+        Damping ratio of the planted upper-base resonance (used only with ``resonance_Hz``).
     extra_delay_s : float
         Planted: latency beyond one sample
     sensor_filter_Hz : float | None
@@ -129,11 +130,12 @@ class PlatformRun:
     Attributes
     ----------
     time : np.ndarray
-        See the summary above.
+        Sample times from the run's start, at the controller's rate [s].
     base_true : np.ndarray
-        See the summary above.
+        The lower base's true acceleration a_b [m/s^2].
     top_true : np.ndarray
-        See the summary above.
+        The upper base's true acceleration a_top, before the sensor (no conditioning, noise or
+        converter) [m/s^2].
     base : np.ndarray
         Measured, conditioned [m/s^2]
     top : np.ndarray
@@ -143,7 +145,7 @@ class PlatformRun:
     x_encoder : np.ndarray
         Travel read at the motor encoder [m]
     x_ref : np.ndarray
-        See the summary above.
+        The travel's set point, relative to the lower base (zeros without a reference) [m].
     torque : np.ndarray
         Applied motor torque [N m]
     command : np.ndarray
@@ -151,11 +153,14 @@ class PlatformRun:
     friction : np.ndarray
         Friction torque at the screw [N m]
     torque_limit_Nm : float
-        See the summary above.
+        The motor torque limit the command was clipped at [N m] (the hardware's, or the
+        axis's F_max r).
     stroke_m : float
-        See the summary above.
+        The axis's stroke, the travel either side of the centre [m]; ``stroke_exceeded`` compares
+        |x| with it.
     _r : float
-        See the summary above.
+        The screw's ratio r = lead / 2 pi [m/rad], for ``force`` = torque / r; set by the simulation
+        (1.0 by default).
     """
 
     time: np.ndarray
@@ -302,11 +307,15 @@ class VirtualPlatformAxis:
     design : VibrationDesign
         The design.
     friction_compensation : Callable | None
-        See the summary above.
+        The friction compensation: screw speed [rad/s] -> torque [N m] the controller adds, fed the
+        filtered encoder speed (the set point's below ``reference_fallback_rad_per_s``).  None: the
+        design's linear viscous part, ``viscous_compensation`` c w.
     seed : int
         The noise's seed.
     reference_fallback_rad_per_s : float
-        See the summary above.
+        Screw speed [rad/s] below which ``friction_compensation`` is given the set point's speed
+        instead of the measured one, so that the axis does not stick through a reversal of the set
+        point.
     """
 
     def __init__(self, hardware: PlatformHardware, design: VibrationDesign | None,

@@ -93,15 +93,17 @@ class PositionController:
     Attributes
     ----------
     kp_N_per_m : float
-        See the summary above.
+        Proportional gain K_p on the encoder's position error, as a force on the upper base [N/m].
     ki_N_per_m_s : float
-        See the summary above.
+        Integral gain K_i on the time integral of the error (frozen while the command is clipped)
+        [N/(m s)].
     kd_Ns_per_m : float
-        See the summary above.
+        Derivative gain K_d on the filtered difference of the error [N s/m].
     derivative_filter_Hz : float
-        See the summary above.
+        Corner of the first-order low-pass on the error's difference, pole matched at the
+        controller's rate [Hz].
     rate_Hz : float
-        See the summary above.
+        The controller's sample rate [Hz] (the platform's 1 kHz by default).
     """
 
     kp_N_per_m: float
@@ -132,27 +134,30 @@ class AxisHardware:
     Attributes
     ----------
     axis : AxisParameters
-        See the summary above.
+        The axis's nominal parameters: inertias, lead, belt, friction and limits.
     friction : Friction | None
-        See the summary above.
+        The friction law at the screw; None: the axis's own (:data:`NO_FRICTION` for none).
     belt_frequency_Hz : float | None
-        See the summary above.
+        The belt's free-free mode (motor torque-free), which sets its stiffness [Hz]; None: the
+        axis's own.
     belt_damping : float | None
-        See the summary above.
+        The belt mode's damping ratio; None: the axis's own.
     rigid : bool
-        See the summary above.
+        A rigid transmission: the two inertias joined into one, J* + J_m*, no belt mode.
     spring_N_per_m : float | None
-        See the summary above.
+        Stiffness of a spring on the upper base (the z axis's pneumatic balance) [N/m]; None: the
+        axis's balance stiffness.
     spring_rest_m : float
-        See the summary above.
+        The travel at which that spring exerts no force [m].
     load_N : float
-        See the summary above.
+        A constant force on the upper base along +x (an unbalanced weight, a cable) [N]; 0: none.
     drive : Drive
-        See the summary above.
+        The servo drive: current-loop lag, torque ripple, and the current sensor's noise, offset and
+        step.
     counts_per_rev : int
-        See the summary above.
+        The motor encoder's counts a revolution (10000: 2 um of travel a count with a 20 mm lead).
     torque_limit_Nm : float | None
-        See the summary above.
+        The motor torque limit the command is clipped at [N m]; None: the axis's F_max r.
     """
 
     axis: AxisParameters
@@ -205,7 +210,7 @@ class AxisRun:
     Attributes
     ----------
     time : np.ndarray
-        See the summary above.
+        Sample times from the run's start, at the controller's rate [s].
     force : np.ndarray
         Measured motor current as a force, T/r [N]
     position : np.ndarray
@@ -223,7 +228,7 @@ class AxisRun:
     command : np.ndarray
         The controller's force before the clip [N]
     force_limit_N : float
-        See the summary above.
+        The clip on the controller's force: the torque limit over r [N].
     """
 
     time: np.ndarray
@@ -252,17 +257,19 @@ class HammerTest:
     Attributes
     ----------
     time : np.ndarray
-        See the summary above.
+        Time within each hit's record from its start, the same for every hit, at the analyser's rate
+        [s].
     force : np.ndarray
         Hammer load cell [N]
     acceleration : np.ndarray
         Upper-base accelerometer through its conditioning [m/s^2]
     sample_rate_Hz : float
-        See the summary above.
+        The analyser's sample rate [Hz].
     pretrigger_s : float
-        See the summary above.
+        Time from the start of each record to the start of the hammer's pulse [s].
     conditioning : Conditioning
-        See the summary above.
+        The accelerometer's signal conditioning the acceleration passed through before the
+        analyser's anti-alias filter (default the platform's).
     sliding_speed_rad_s : float
         Screw speed the axis slides at when hit (0: at rest)
     drive_torque_Nm : float
