@@ -1,4 +1,6 @@
-"""Identification: linear regression (thesis 4.3.3); later gray-box and NLS fits."""
+"""Identification: regression, nonlinear least squares, gray-box fits, the one multistart search,
+and the rigs’ fits built on them (friction, hammer test, mount, servo, stroke, components).
+"""
 from rigtools.identification.regression import LinearRegression, linear_regression
 from rigtools.identification.nls import CurveFit, NLSResult, fit_curve, gauss_newton, levenberg_marquardt, numerical_jacobian
 
@@ -9,3 +11,5 @@ from rigtools.identification.graybox import (GrayBoxFit, GrayBoxModel, Identific
 
 __all__ += ["GrayBoxFit", "GrayBoxModel", "IdentificationError", "fit_graybox", "sampled_noise_covariance",
             "sampled_kalman_gain", "continuous_kalman_gain"]
+from rigtools.identification import components, friction, graybox, hammer, mount, nls, regression, \
+    search, servo, stroke  # noqa: F401  (the subpackage's modules, as attributes)

@@ -6,3 +6,5 @@ gimbal's mount (:mod:`.mount`), the platform's two-inertia axis (:mod:`.axis`), 
 balance (:mod:`.pneumatic`) and friction (:mod:`.friction`: the one Stribeck law and stick rule).
 Linear parts are python-control systems, discretised by python-control or scipy.
 """
+from rigtools.physics import accelerometer, axis, components, conditioning, friction, linkage, \
+    loop, mount, pneumatic, servo  # noqa: F401  (the subpackage's modules, as attributes)

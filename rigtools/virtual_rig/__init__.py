@@ -7,3 +7,5 @@ that reads a record cannot tell them from measurements.
 from rigtools.virtual_rig.shaker import Accelerometer, VirtualShaker, operating_grid
 
 __all__ = ["Accelerometer", "VirtualShaker", "operating_grid"]
+from rigtools.virtual_rig import campaign, components, datasets, frame, mount, platform, \
+    platform_axis, platform_friction, servo, shaker  # noqa: F401  (the subpackage's modules, as attributes)
