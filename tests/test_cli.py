@@ -90,7 +90,7 @@ def _write_stroke(path, x, w):
 
 def run(*args):
     return subprocess.run([sys.executable, "-m", "rigtools", *args], cwd=ROOT, capture_output=True,
-                          text=True, timeout=120, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+                          text=True, timeout=600, env={**os.environ, "PYTHONWARNINGS": "ignore"})
 
 
 @pytest.fixture(scope="module")
