@@ -6,7 +6,7 @@ the payload at 1.5-2.4 f_n; nothing), the mount (f_n = 6-11 Hz, zeta), the
 frequency grid (band, 14-24 points, uneven), the base levels (2-4 levels from
 0.3 m/s^2 up, a factor 1.6-2.4 apart), the noise and the route that makes the
 record (time-domain virtual mount with a smooth friction law, or the
-first-harmonic table) are all drawn from a seeded generator
+independent steady-state route of tests/independent_mount.py) are all drawn from a seeded generator
 (tests/planted_mount.py); the test names say nothing of the answer.
 
 Tolerances of the main parameter: mu within 20 % (the describing function of the
@@ -55,7 +55,8 @@ def test_cases_cover_every_cause_and_both_routes():
 
 
 def test_nothing_else_is_found_where_the_model_is_exact(results):
-    # On the table route the records follow the first-harmonic models exactly; on the time route
-    # the describing function's error near sticking may earn friction a companion cause.
+    # On the table route (the independent steady state of tests/independent_mount.py: a pure sine base,
+    # no sensor dynamics) only the describing function's own approximation separates the records from
+    # the models; on the time route its error near sticking may earn friction a companion cause.
     extra = [r.causes for c, r in zip(CASES, results) if c.cause and c.route == "table" and len(r.findings) > 1]
     assert len(extra) <= 1, extra
