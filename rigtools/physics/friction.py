@@ -281,7 +281,7 @@ def stick_rule(demand, static_level):
         The friction torque: ``demand`` where it holds, else ``static_level`` with
         the sign of ``demand`` (the body breaks away against it).
     """
-    if type(demand) is float and type(static_level) is float:  # the per-sample loops: no numpy call
+    if isinstance(demand, float) and isinstance(static_level, float):  # per-sample loops: no numpy call
         if abs(demand) <= static_level:
             return True, demand
         return False, math.copysign(static_level, demand)
