@@ -24,6 +24,7 @@ from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 from matplotlib.ticker import FuncFormatter, NullFormatter
 
 from rigtools.design.compensation import compensation_torque
+from rigtools.design.vibration import _check_design, _frequencies  # the design's own argument checks
 from rigtools.design.vibration import (LimitCycle, VibrationDesign, belt_mode, belt_mode_damping, closed_loop,
                                        paper_design, placed_poles, position_loop_transmissibility,
                                        rigid_loop_polynomial, setpoint_response, speed_filter, virtual_mass_poles)
@@ -53,17 +54,6 @@ _GUIDE = dict(color="#808080", lw=0.8, ls=":")
 _CYCLE = ["#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9"]
 
 
-def _check_design(d, caller: str) -> VibrationDesign:
-    if not isinstance(d, VibrationDesign):
-        raise TypeError(f"{caller}: expected a VibrationDesign, got {type(d).__name__}")
-    return d
-
-
-def _frequencies(f_Hz, caller: str) -> np.ndarray:
-    f = np.atleast_1d(np.asarray(f_Hz, dtype=float))
-    if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0):
-        raise ValueError(f"{caller}: the frequencies must be a non-empty 1-D array of positive numbers")
-    return f
 
 
 def _log_frequency(ax, f_range):
